@@ -144,9 +144,7 @@ impl Tally {
         self.force = self.force.max(peak_of(&s.loads.tips, 0));
         self.torque = self.torque.max(peak_of(&s.loads.tips, 3));
         self.joint_torque = s.tau.iter().fold(self.joint_torque, |m, t| m.max(t.abs()));
-        if let Some(v) = s.min_singular_value.filter(|v| v.is_finite()) {
-            self.sigma = Some(self.sigma.map_or(v, |m| m.min(v)));
-        }
+        self.sigma = s.min_singular_value_below(self.sigma);
         self.momentum(s, world, &start);
         self.rate = target_state.angular_velocity_body.norm();
         self.grasp = world.grasp_time();

@@ -41,20 +41,23 @@
 //! arm) and one column per joint; every arm needs at least as many joints as
 //! task rows. Square: LU with partial pivoting. More joints than rows:
 //! minimum-norm joint accelerations q'' = Jh*^T (Jh* Jh*^T)^-1 r (the
-//! self-motion is left free). The smallest singular value sigma of Jh* is
-//! computed at every evaluation by inverse iteration (power iteration on
-//! (Jh* Jh*^T)^-1, warm-started from the previous singular vector). Below the
-//! scenario's threshold eps the controller either stops with an error, or
-//! switches to damped least squares q'' = Jh*^T (Jh* Jh*^T + l^2 I)^-1 r with
-//! the variable damping l^2 = l_max^2 (1 - (sigma/eps)^2) (Nakamura & Hanafusa
+//! self-motion is left free). The policy acts on the smallest singular value
+//! sigma of Jh* ([`super::singularity`]: a rigorous lower bound at every
+//! evaluation, the exact value only when the bound is below the threshold,
+//! and on demand for logging). Below the scenario's threshold eps the
+//! controller either stops with an error, or switches to damped least
+//! squares q'' = Jh*^T (Jh* Jh*^T + l^2 I)^-1 r with the variable damping
+//! l^2 = l_max^2 (1 - (sigma/eps)^2) (Nakamura & Hanafusa
 //! 1986; Chiaverini 1997), continuous at sigma = eps.
 
+use std::cell::{Cell, RefCell};
 use std::ops::Range;
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 
 use super::linalg::{self, Lu};
 use super::rotation::{left_jacobian, left_jacobian_inverse, left_jacobian_inverse_rate, rotation_vector};
+use super::singularity::SingularityMonitor;
 use super::snapshot::TipMotion;
 use super::{ControlError, ControlInput, JointController, TipReference};
 use crate::model::Model;
@@ -195,20 +198,19 @@ struct Workspace {
     lu: Option<Lu>,
     /// Cholesky factor of Jh* Jh*^T (+ l^2 I), k x k.
     y: DMatrix<f64>,
-    /// Singular vector estimate (warm start) and a scratch vector, k.
-    v: DVector<f64>,
-    w: DVector<f64>,
     /// Scratch of max(k, n).
     tmp: Vec<f64>,
 }
 
-/// What the last evaluation found.
+/// What the controller knows of sigma_min(Jh*) at the last evaluation.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ImpedanceReport {
-    /// Smallest singular value of Jh*.
-    pub min_singular_value: f64,
-    /// Damping l of the damped least squares (0 when exact).
-    pub damping: f64,
+enum Sigma {
+    /// Not evaluated yet.
+    Unknown,
+    /// At least this (the monitor's bound), above the threshold.
+    Above(f64),
+    /// Exactly this.
+    Exact(f64),
 }
 
 /// The controller: configuration, per-arm layout and workspace.
@@ -220,14 +222,13 @@ pub struct ImpedanceController {
     /// Joints of each arm.
     joints: Vec<Range<usize>>,
     ws: Workspace,
-    report: ImpedanceReport,
+    /// The monitor and what it knows; interior mutability lets a logger
+    /// ask for the exact sigma through `&self`.
+    monitor: RefCell<SingularityMonitor>,
+    sigma: Cell<Sigma>,
+    /// Damping l of the last solve.
+    damping: f64,
 }
-
-/// Residual tolerance (relative) and iteration cap of the singular value
-/// estimate: sigma_min to about 1e-8 relative when it is separated from the
-/// next singular value, and between the two when they nearly coincide.
-const SIGMA_TOL: f64 = 1e-8;
-const SIGMA_MAX_ITER: usize = 500;
 
 impl ImpedanceController {
     /// A controller for `model`. Errors if the arm count differs or an arm
@@ -275,8 +276,6 @@ impl ImpedanceController {
             accel: vec![Vector6::zeros(); model.arms.len()],
             lu: (k == n).then(|| Lu::new(k)),
             y: DMatrix::zeros(k, k),
-            v: DVector::zeros(k),
-            w: DVector::zeros(k),
             tmp: vec![0.0; k.max(n)],
         };
         Ok(ImpedanceController {
@@ -284,16 +283,10 @@ impl ImpedanceController {
             rows,
             joints,
             ws,
-            report: ImpedanceReport {
-                min_singular_value: f64::NAN,
-                damping: 0.0,
-            },
+            monitor: RefCell::new(SingularityMonitor::new(k, n)),
+            sigma: Cell::new(Sigma::Unknown),
+            damping: 0.0,
         })
-    }
-
-    /// The last evaluation's singular value and damping.
-    pub fn report(&self) -> ImpedanceReport {
-        self.report
     }
 
     /// Step 1: the desired inertial acceleration [a; alpha] of one tip.
@@ -393,90 +386,60 @@ impl ImpedanceController {
         Ok(u)
     }
 
-    /// The smallest singular value of Jh*, factoring it (LU if square,
-    /// Cholesky of Jh* Jh*^T otherwise) on the way. 0 if exactly singular.
-    fn smallest_singular_value(&mut self) -> f64 {
-        let ws = &mut self.ws;
-        let rho = if let Some(lu) = ws.lu.as_mut() {
-            if !lu.factor(&ws.jh) {
-                return 0.0;
-            }
-            let lu = &*lu;
-            let tmp = &mut ws.tmp;
-            linalg::dominant_eigenvalue(
-                |v, w| {
-                    w.copy_from_slice(v);
-                    lu.solve(w, tmp);
-                    lu.solve_transpose(w, tmp);
-                },
-                &mut ws.v,
-                &mut ws.w,
-                SIGMA_TOL,
-                SIGMA_MAX_ITER,
-            )
-        } else {
-            if !gram_factor(&ws.jh, 0.0, &mut ws.y) {
-                return 0.0;
-            }
-            let y = &ws.y;
-            linalg::dominant_eigenvalue(
-                |v, w| {
-                    w.copy_from_slice(v);
-                    linalg::cholesky_solve(y, w);
-                },
-                &mut ws.v,
-                &mut ws.w,
-                SIGMA_TOL,
-                SIGMA_MAX_ITER,
-            )
-        };
-        if rho.is_finite() { 1.0 / rho.sqrt() } else { 0.0 }
-    }
-
-    /// Solves Jh* q'' = r (into `ws.qdd`), handling near-singularity.
+    /// Solves Jh* q'' = r (into `ws.qdd`), handling near-singularity: the
+    /// policy acts on the exact sigma_min, which is computed only when the
+    /// monitor's lower bound falls below the threshold.
     fn solve_task(&mut self, t: f64) -> Result<(), ControlError> {
-        let sigma = self.smallest_singular_value();
         let policy = self.config.singularity;
+        let jh = self.ws.jh.as_slice();
+        let monitor = self.monitor.get_mut();
+        let bound = monitor.lower_bound(jh);
+        let sigma = if bound >= policy.threshold {
+            Sigma::Above(bound)
+        } else {
+            Sigma::Exact(monitor.exact(jh))
+        };
+        self.sigma.set(sigma);
+        let singular = |sigma| ControlError::Singular {
+            t,
+            sigma,
+            threshold: policy.threshold,
+        };
         let mut lambda2 = 0.0;
-        if sigma < policy.threshold {
+        if let Sigma::Exact(sigma) = sigma
+            && sigma < policy.threshold
+        {
             match policy.action {
-                SingularityAction::Stop => {
-                    return Err(ControlError::Singular {
-                        t,
-                        sigma,
-                        threshold: policy.threshold,
-                    });
-                }
+                SingularityAction::Stop => return Err(singular(sigma)),
                 SingularityAction::Damped { damping } => {
                     lambda2 = damping * damping * (1.0 - (sigma / policy.threshold).powi(2));
                 }
             }
         }
-        self.report = ImpedanceReport {
-            min_singular_value: sigma,
-            damping: lambda2.sqrt(),
-        };
+        self.damping = lambda2.sqrt();
         let ws = &mut self.ws;
-        match ws.lu.as_ref() {
+        match ws.lu.as_mut() {
             Some(lu) if lambda2 == 0.0 => {
+                if !lu.factor(&ws.jh) {
+                    return Err(singular(0.0));
+                }
                 ws.qdd.copy_from(&ws.r);
                 lu.solve(ws.qdd.as_mut_slice(), &mut ws.tmp);
             }
             _ => {
-                // Y was factored with l = 0 by the redundant branch above.
-                let refactor = lambda2 > 0.0 || ws.lu.is_some();
-                if refactor && !gram_factor(&ws.jh, lambda2, &mut ws.y) {
-                    return Err(ControlError::Singular {
-                        t,
-                        sigma,
-                        threshold: policy.threshold,
-                    });
+                if !gram_factor(&ws.jh, lambda2, &mut ws.y) {
+                    return Err(singular(self.monitor.get_mut().exact(ws.jh.as_slice())));
                 }
                 linalg::cholesky_solve(&ws.y, ws.r.as_mut_slice());
                 ws.qdd.gemv_tr(1.0, &ws.jh, &ws.r, 0.0);
             }
         }
         Ok(())
+    }
+
+    /// Damping l of the last damped-least-squares solve (0 when exact).
+    pub fn damping(&self) -> f64 {
+        self.damping
     }
 
     /// Step 4: tau = H* q'' + cm - Jm^T Fh_b + X^T u.
@@ -521,7 +484,23 @@ impl JointController for ImpedanceController {
     }
 
     fn min_singular_value(&self) -> Option<f64> {
-        Some(self.report.min_singular_value)
+        match self.sigma.get() {
+            Sigma::Unknown => None,
+            Sigma::Exact(sigma) => Some(sigma),
+            Sigma::Above(_) => {
+                let sigma = self.monitor.borrow_mut().exact(self.ws.jh.as_slice());
+                self.sigma.set(Sigma::Exact(sigma));
+                Some(sigma)
+            }
+        }
+    }
+
+    fn min_singular_value_bound(&self) -> Option<f64> {
+        match self.sigma.get() {
+            Sigma::Unknown => None,
+            Sigma::Exact(sigma) => Some(sigma),
+            Sigma::Above(_) => Some(self.monitor.borrow().lower_bound(self.ws.jh.as_slice())),
+        }
     }
 
     /// Replaces arm `arm`'s gains; the task (full or translation only) must
@@ -674,7 +653,7 @@ mod tests {
             let err = (got - want).rows(0, dim).norm();
             assert!(err < 1e-9 * (1.0 + want.norm()), "arm {a}: {got:?} vs {want:?}");
         }
-        assert!(ctl.report().min_singular_value > 0.0);
+        assert!(ctl.min_singular_value().expect("evaluated") > 0.0);
     }
 
     #[test]
@@ -735,8 +714,8 @@ mod tests {
         ctl.ws.jh = DMatrix::from_fn(6, 6, |i, j| if i == j && i < 5 { 1.0 } else { 0.0 });
         ctl.ws.r = DVector::from_element(6, 1.0);
         ctl.solve_task(0.0).expect("damped");
-        assert_eq!(ctl.report().min_singular_value, 0.0);
-        assert!((ctl.report().damping - 0.1).abs() < 1e-15);
+        assert_eq!(ctl.min_singular_value(), Some(0.0));
+        assert!((ctl.damping() - 0.1).abs() < 1e-15);
         assert!(ctl.ws.qdd.iter().all(|x| x.is_finite()));
         assert_eq!(ctl.ws.qdd[5], 0.0);
         ctl.config.singularity.action = SingularityAction::Stop;

@@ -5,16 +5,14 @@
 //! `matrixmultiply`, which allocates packing buffers), so the control and
 //! simulation loops use these instead. The matrices are small (tens of rows).
 //!
-//! - [`Lu`]: P A = L U with partial pivoting; solves with A and with A^T.
+//! - [`Lu`]: P A = L U with partial pivoting.
 //! - [`cholesky_in_place`] / [`cholesky_solve`]: A = U^T U for SPD A.
-//! - [`dominant_eigenvalue`]: power iteration on an SPD operator; with the
-//!   operator (A A^T)^-1 it gives 1 / sigma_min(A)^2 (inverse iteration).
 //! - [`mul_add`], [`mul_tn_add`], [`mul_nt_add`]: C += alpha op(A) op(B).
 //!
 //! Matrices are column-major and contiguous; the kernels run over whole
 //! column slices (dot products and axpys) rather than element indexing.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 /// a . b.
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -104,26 +102,6 @@ impl Lu {
         }
         b[..n].copy_from_slice(y);
     }
-
-    /// Solves A^T x = b in place: A^T = U^T L^T P, so U^T t = b, L^T s = t,
-    /// x = P^T s.
-    pub fn solve_transpose(&self, b: &mut [f64], tmp: &mut [f64]) {
-        let n = self.lu.nrows();
-        let data = self.lu.as_slice();
-        let t = &mut tmp[..n];
-        t.copy_from_slice(&b[..n]);
-        for i in 0..n {
-            let col = &data[i * n..(i + 1) * n];
-            t[i] = (t[i] - dot(&col[..i], &t[..i])) / col[i];
-        }
-        for i in (0..n).rev() {
-            let col = &data[i * n..(i + 1) * n];
-            t[i] -= dot(&col[i + 1..], &t[i + 1..]);
-        }
-        for i in 0..n {
-            b[self.perm[i]] = t[i];
-        }
-    }
 }
 
 /// Factorises the SPD matrix `a` = U^T U in place, U upper triangular in
@@ -161,54 +139,6 @@ pub fn cholesky_solve(u: &DMatrix<f64>, b: &mut [f64]) {
         let xj = b[j];
         axpy(&mut b[..j], -xj, &data[j * n..j * n + j]);
     }
-}
-
-/// The largest eigenvalue of a symmetric positive semi-definite operator B,
-/// by power iteration from (and updating) the unit vector `v`; `apply(v, w)`
-/// writes w = B v. A warm start from the previous call converges in one or
-/// two iterations when B changes slowly.
-///
-/// Stops when the residual of the Rayleigh quotient rho = v.Bv is small,
-/// |Bv - rho v| <= `rel_tol` rho (at most `max_iter` iterations). Then rho is
-/// within `rel_tol` rho of an eigenvalue, and within (rel_tol rho)^2 / gap of
-/// the largest one when it is separated from the next by `gap`; when the two
-/// largest are nearly equal (mirror-image arms) rho lies between them. A
-/// test on the change of rho instead would crawl there, at the rate
-/// (lambda_2 / lambda_1)^2 per iteration. Returns infinity if B v is not
-/// finite (B unbounded: the matrix it inverts is singular).
-pub fn dominant_eigenvalue(
-    mut apply: impl FnMut(&[f64], &mut [f64]),
-    v: &mut DVector<f64>,
-    w: &mut DVector<f64>,
-    rel_tol: f64,
-    max_iter: usize,
-) -> f64 {
-    let norm = v.norm();
-    if norm > 0.0 && norm.is_finite() {
-        *v /= norm;
-    } else {
-        v.fill(1.0 / (v.len() as f64).sqrt());
-    }
-    let mut rho = 0.0;
-    for _ in 0..max_iter {
-        apply(v.as_slice(), w.as_mut_slice());
-        rho = v.dot(w);
-        let norm2 = w.norm_squared();
-        if !norm2.is_finite() || !rho.is_finite() {
-            return f64::INFINITY;
-        }
-        if norm2 == 0.0 {
-            return 0.0;
-        }
-        // |w - rho v|^2 = |w|^2 - rho^2 for a unit v.
-        let residual2 = (norm2 - rho * rho).max(0.0);
-        v.copy_from(w);
-        *v /= norm2.sqrt();
-        if residual2 <= rel_tol * rel_tol * rho * rho {
-            break;
-        }
-    }
-    rho
 }
 
 /// C += alpha A B.
@@ -255,6 +185,7 @@ pub fn mul_nt_add(c: &mut DMatrix<f64>, alpha: f64, a: &DMatrix<f64>, b: &DMatri
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::DVector;
 
     fn test_matrix(n: usize, seed: u64) -> DMatrix<f64> {
         let mut s = seed;
@@ -265,7 +196,7 @@ mod tests {
     }
 
     #[test]
-    fn lu_solves_with_a_and_its_transpose() {
+    fn lu_solves() {
         let a = test_matrix(7, 3);
         let x = DVector::from_fn(7, |i, _| i as f64 - 2.5);
         let mut lu = Lu::new(7);
@@ -273,11 +204,8 @@ mod tests {
         let mut tmp = vec![0.0; 7];
         let mut b = (&a * &x).as_slice().to_vec();
         lu.solve(&mut b, &mut tmp);
-        let mut bt = (a.transpose() * &x).as_slice().to_vec();
-        lu.solve_transpose(&mut bt, &mut tmp);
         for i in 0..7 {
             assert!((b[i] - x[i]).abs() < 1e-12, "{b:?}");
-            assert!((bt[i] - x[i]).abs() < 1e-12, "{bt:?}");
         }
     }
 
@@ -305,61 +233,6 @@ mod tests {
         }
         let mut bad = -a;
         assert!(!cholesky_in_place(&mut bad));
-    }
-
-    #[test]
-    fn inverse_iteration_finds_the_smallest_singular_value() {
-        let a = test_matrix(8, 11);
-        let sigma_min = a.clone().svd(false, false).singular_values.min();
-        let mut lu = Lu::new(8);
-        assert!(lu.factor(&a));
-        let (mut v, mut w) = (DVector::zeros(8), DVector::zeros(8));
-        let mut tmp = vec![0.0; 8];
-        let rho = dominant_eigenvalue(
-            |x, y| {
-                y.copy_from_slice(x);
-                lu.solve(y, &mut tmp);
-                lu.solve_transpose(y, &mut tmp);
-            },
-            &mut v,
-            &mut w,
-            1e-8,
-            10_000,
-        );
-        let estimate = 1.0 / rho.sqrt();
-        assert!(
-            (estimate - sigma_min).abs() < 1e-9 * sigma_min,
-            "{estimate} vs {sigma_min}"
-        );
-    }
-
-    /// Two nearly equal smallest singular values (mirror-image arms): the
-    /// residual test stops early with an estimate between them.
-    #[test]
-    fn inverse_iteration_stops_early_on_a_near_degenerate_pair() {
-        let q = test_matrix(6, 4).qr().q();
-        let s = [1e-3 * (1.0 + 1e-7), 1e-3, 0.5, 0.8, 1.2, 2.0];
-        let a = &q * DMatrix::from_diagonal(&DVector::from_column_slice(&s)) * q.transpose();
-        let mut lu = Lu::new(6);
-        assert!(lu.factor(&a));
-        let (mut v, mut w) = (DVector::zeros(6), DVector::zeros(6));
-        let mut tmp = vec![0.0; 6];
-        let mut iterations = 0;
-        let rho = dominant_eigenvalue(
-            |x, y| {
-                iterations += 1;
-                y.copy_from_slice(x);
-                lu.solve(y, &mut tmp);
-                lu.solve_transpose(y, &mut tmp);
-            },
-            &mut v,
-            &mut w,
-            1e-6,
-            10_000,
-        );
-        let estimate = 1.0 / rho.sqrt();
-        assert!((estimate - 1e-3).abs() < 2e-6 * 1e-3, "{estimate}");
-        assert!(iterations < 20, "{iterations} iterations");
     }
 
     #[test]

@@ -18,6 +18,7 @@ pub mod base;
 pub mod impedance;
 pub(crate) mod linalg;
 pub mod rotation;
+pub mod singularity;
 pub mod snapshot;
 
 use nalgebra::{Matrix3, Vector3};
@@ -114,8 +115,14 @@ pub trait JointController: Send {
     fn torques(&mut self, input: &ControlInput<'_>, tau: &mut [f64]) -> Result<(), ControlError>;
 
     /// The smallest singular value of the task Jacobian at the last
-    /// evaluation, if the controller has one.
+    /// evaluation, if the controller has one (computed on demand: it may
+    /// cost more than the bound the controller acted on).
     fn min_singular_value(&self) -> Option<f64>;
+
+    /// A cheap lower bound on [`min_singular_value`](Self::min_singular_value).
+    fn min_singular_value_bound(&self) -> Option<f64> {
+        self.min_singular_value()
+    }
 
     /// Replaces the impedance of arm `arm` (a supervisor retuning the
     /// controller, e.g. after a grasp). Controllers without an impedance
@@ -124,5 +131,15 @@ pub trait JointController: Send {
         Err(ControlError::Config(format!(
             "this controller has no impedance to set (arm {arm})"
         )))
+    }
+}
+
+impl std::fmt::Debug for dyn JointController + '_ {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "JointController (sigma_min >= {:?})",
+            self.min_singular_value_bound()
+        )
     }
 }

@@ -8,7 +8,8 @@ use nalgebra::Vector3;
 
 use super::loads::{Environment, ExternalLoads};
 use super::state::{StateLayout, StateView};
-use crate::control::{Snapshot, TipDeviation};
+use crate::control::singularity::MIN_TRACKING_TOLERANCE;
+use crate::control::{JointController, Snapshot, TipDeviation};
 use crate::dynamics::momentum::Momentum;
 
 /// The simulation at one logged instant.
@@ -28,12 +29,38 @@ pub struct Sample<'a> {
     pub base_actuator: &'a [f64; 6],
     /// Each tip's deviation from its impedance reference.
     pub deviations: &'a [TipDeviation],
-    /// Smallest singular value of Jh* at the controller's last evaluation.
-    pub min_singular_value: Option<f64>,
+    /// The joint controller at its last evaluation, if any.
+    pub controller: Option<&'a dyn JointController>,
     /// Momentum of the robot, inertial components (angular about the inertial origin).
     pub momentum: Momentum,
     /// The environment (its states are in `state`).
     pub environment: &'a dyn Environment,
+}
+
+impl Sample<'_> {
+    /// Smallest singular value of Jh* at the controller's last evaluation
+    /// (computed on demand).
+    pub fn min_singular_value(&self) -> Option<f64> {
+        self.controller.and_then(|c| c.min_singular_value())
+    }
+
+    /// The smaller of `running` and this sample's sigma_min(Jh*), for a
+    /// running minimum: the exact value is computed only if the controller's
+    /// lower bound says it could lower `running` by more than
+    /// [`MIN_TRACKING_TOLERANCE`] (relative).
+    pub fn min_singular_value_below(&self, running: Option<f64>) -> Option<f64> {
+        let candidate = match running {
+            Some(m) => match self.controller.and_then(|c| c.min_singular_value_bound()) {
+                Some(bound) if bound >= m * (1.0 - MIN_TRACKING_TOLERANCE) => None,
+                _ => self.min_singular_value(),
+            },
+            None => self.min_singular_value(),
+        };
+        match (running, candidate.filter(|v| v.is_finite())) {
+            (Some(m), Some(v)) => Some(m.min(v)),
+            (m, v) => m.or(v),
+        }
+    }
 }
 
 /// Where samples go.
@@ -146,7 +173,7 @@ impl Sink for Recorder {
         for d in s.deviations {
             self.data.extend_from_slice(&d.coordinates());
         }
-        self.data.push(s.min_singular_value.unwrap_or(f64::NAN));
+        self.data.push(s.min_singular_value().unwrap_or(f64::NAN));
         self.data.extend_from_slice(s.momentum.linear.as_slice());
         self.data.extend_from_slice(s.momentum.angular.as_slice());
     }

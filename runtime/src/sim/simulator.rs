@@ -439,7 +439,7 @@ impl Simulation {
             loads: &plant.loads,
             base_actuator: &plant.base_actuator,
             deviations: &self.deviations,
-            min_singular_value: plant.controller.as_ref().and_then(|c| c.min_singular_value()),
+            controller: plant.controller.as_deref(),
             momentum,
             environment: &*plant.environment,
         });

@@ -114,9 +114,7 @@ impl Sink for BaseMetrics {
             .attitude
             .max((s.state.attitude() * q0.inverse()).angle().to_degrees());
         self.torque = s.tau.iter().fold(self.torque, |m, t| m.max(t.abs()));
-        if let Some(v) = s.min_singular_value {
-            self.sigma = Some(self.sigma.map_or(v, |m| m.min(v)));
-        }
+        self.sigma = s.min_singular_value_below(self.sigma);
         let (lin, ang) = s.state.impulse();
         let relative = |now: Vector3<f64>, start: Vector3<f64>, impulse: Vector3<f64>| {
             let scale = now.norm().max(start.norm()).max(impulse.norm());

@@ -1,0 +1,344 @@
+//! A singularity monitor of bounded cost: the smallest singular value
+//! sigma_min of a k x n matrix A (k <= n; here Jh*), exact when it matters
+//! and a rigorous lower bound otherwise.
+//!
+//! # The bound
+//!
+//! Weyl's inequality for singular values, |sigma_i(A) - sigma_i(B)| <=
+//! ||A - B||_2 <= ||A - B||_F, gives, with B the matrix at the last exact
+//! evaluation (the reference),
+//!
+//! ```text
+//! sigma_min(A) >= sigma_min(B) - ||A - B||_F,
+//! ```
+//!
+//! at k n multiply-adds. A controller that only needs to know whether
+//! sigma_min is above a threshold computes it exactly only when this bound
+//! falls below the threshold; between 1-ms control steps Jh* changes little,
+//! so the bound stays within a fraction of a percent of sigma_min.
+//!
+//! # The exact value
+//!
+//! sigma_min^2 is the smallest eigenvalue of the Gram matrix G = A A^T
+//! (k x k, SPD). G, scaled by its trace, is reduced to a tridiagonal T by
+//! Householder reflections (Golub & Van Loan, *Matrix Computations*, 4th
+//! ed., 8.3.1; 4/3 k^3 flops). The smallest eigenvalue of T is the smallest
+//! root of det(T - mu I) = prod_i d_i(mu), with d_i the pivots of the
+//! L D L^T factorisation of T - mu I: d_1 = a_1 - mu,
+//! d_i = a_i - mu - b_{i-1}^2 / d_{i-1}. Newton's iteration on it,
+//!
+//! ```text
+//! mu <- mu - 1 / sum_i (d_i' / d_i) = mu + 1 / sum_j 1 / (lambda_j - mu),
+//! ```
+//!
+//! started below lambda_1, increases monotonically to lambda_1 without
+//! overshooting (each step is at most lambda_1 - mu): all pivots stay
+//! positive, which is checked (Sturm). It converges quadratically to a
+//! simple eigenvalue, and still converges (linearly, halving the distance)
+//! when the two smallest nearly coincide, the case of mirrored arms that
+//! slowed inverse iteration. The start is the Weyl bound above, squared, so
+//! a warm evaluation takes two or three steps.
+//!
+//! Accuracy: the eigenvalues of G are backward stable to eps ||G||, so
+//! sigma_min carries a relative error of about eps (sigma_max/sigma_min)^2,
+//! 1e-9 at a condition number of 3,000: far inside the 1e-3 a policy needs.
+
+/// Relative tolerance of a running minimum of sigma_min
+/// ([`Sample::min_singular_value_below`](crate::sim::Sample::min_singular_value_below)):
+/// at the level of the exact value's own rounding error.
+pub const MIN_TRACKING_TOLERANCE: f64 = 1e-10;
+
+/// Iteration cap of the Newton iteration (a double eigenvalue needs about
+/// 55 halvings to reach machine precision from the cold start 0).
+const MAX_NEWTON: usize = 100;
+
+/// The monitor of one matrix shape: reference, scratch.
+#[derive(Debug, Clone)]
+pub struct SingularityMonitor {
+    rows: usize,
+    cols: usize,
+    /// A at the last exact evaluation (column-major, rows x cols).
+    reference: Vec<f64>,
+    /// sigma_min of `reference`; NaN before the first exact evaluation.
+    reference_sigma: f64,
+    /// G = A A^T (rows x rows), reduced in place.
+    gram: Vec<f64>,
+    /// Diagonal and squared off-diagonal of T; scratch of the reduction.
+    diag: Vec<f64>,
+    off2: Vec<f64>,
+    scratch: Vec<f64>,
+}
+
+impl SingularityMonitor {
+    /// A monitor of `rows x cols` matrices, `rows <= cols`.
+    pub fn new(rows: usize, cols: usize) -> Self {
+        assert!(
+            rows <= cols,
+            "sigma_min of a {rows} x {cols} matrix: more rows than columns"
+        );
+        SingularityMonitor {
+            rows,
+            cols,
+            reference: vec![0.0; rows * cols],
+            reference_sigma: f64::NAN,
+            gram: vec![0.0; rows * rows],
+            diag: vec![0.0; rows],
+            off2: vec![0.0; rows],
+            scratch: vec![0.0; 2 * rows],
+        }
+    }
+
+    /// A rigorous lower bound on sigma_min(a) (`a` column-major): the
+    /// reference's sigma_min minus ||a - reference||_F; -inf before the first
+    /// exact evaluation.
+    pub fn lower_bound(&self, a: &[f64]) -> f64 {
+        if self.reference_sigma.is_nan() {
+            return f64::NEG_INFINITY;
+        }
+        let d2: f64 = a.iter().zip(&self.reference).map(|(x, r)| (x - r) * (x - r)).sum();
+        self.reference_sigma - d2.sqrt()
+    }
+
+    /// sigma_min(a) (`a` column-major, rows x cols); `a` becomes the
+    /// reference of later bounds. 0 if `a` is rank-deficient, NaN if it is
+    /// not finite.
+    pub fn exact(&mut self, a: &[f64]) -> f64 {
+        assert_eq!(a.len(), self.rows * self.cols);
+        let start = self.lower_bound(a).max(0.0);
+        let sigma = if a.iter().all(|x| x.is_finite()) {
+            self.smallest(a, start)
+        } else {
+            f64::NAN
+        };
+        self.reference.copy_from_slice(a);
+        self.reference_sigma = if sigma.is_nan() { f64::NAN } else { sigma };
+        sigma
+    }
+
+    /// sigma_min(a), with `start` <= sigma_min (a hint; 0 is always valid).
+    fn smallest(&mut self, a: &[f64], start: f64) -> f64 {
+        let k = self.rows;
+        let scale = self.form_gram(a);
+        if scale == 0.0 {
+            return 0.0;
+        }
+        tridiagonalize(k, &mut self.gram, &mut self.diag, &mut self.off2, &mut self.scratch);
+        // Rounding in G and T: back off the warm start by far more than it.
+        let warm = (start * start / scale) * (1.0 - 1e-6);
+        let lambda = newton_smallest(&self.diag, &self.off2, warm)
+            .or_else(|| newton_smallest(&self.diag, &self.off2, 0.0))
+            .unwrap_or(0.0);
+        (lambda.max(0.0) * scale).sqrt()
+    }
+
+    /// G = A A^T / trace(A A^T) into `gram`; returns the trace.
+    fn form_gram(&mut self, a: &[f64]) -> f64 {
+        let k = self.rows;
+        self.gram.fill(0.0);
+        for col in a.chunks_exact(k) {
+            for j in 0..k {
+                let cj = col[j];
+                let g = &mut self.gram[j * k..(j + 1) * k];
+                for i in j..k {
+                    g[i] += col[i] * cj;
+                }
+            }
+        }
+        let trace: f64 = (0..k).map(|i| self.gram[i * k + i]).sum();
+        if trace == 0.0 {
+            return 0.0;
+        }
+        for j in 0..k {
+            for i in j..k {
+                let g = self.gram[j * k + i] / trace;
+                self.gram[j * k + i] = g;
+                self.gram[i * k + j] = g;
+            }
+        }
+        trace
+    }
+}
+
+/// Householder reduction of the symmetric `k x k` column-major `g` (both
+/// triangles) to tridiagonal form: its diagonal into `diag`, the squares
+/// of its sub-diagonal into `off2[0..k-1]`. `g` is overwritten; `scratch`
+/// holds 2k values.
+fn tridiagonalize(k: usize, g: &mut [f64], diag: &mut [f64], off2: &mut [f64], scratch: &mut [f64]) {
+    let (v, w) = scratch.split_at_mut(k);
+    for j in 0..k.saturating_sub(2) {
+        // x = g[j+1.., j]; reflect it onto alpha e_1.
+        let m = k - j - 1;
+        let x = &g[j * k + j + 1..(j + 1) * k];
+        let norm = x.iter().map(|t| t * t).sum::<f64>().sqrt();
+        if norm == 0.0 {
+            off2[j] = 0.0;
+            continue;
+        }
+        let alpha = if x[0] > 0.0 { -norm } else { norm };
+        let v = &mut v[..m];
+        v.copy_from_slice(x);
+        v[0] -= alpha;
+        let vv: f64 = v.iter().map(|t| t * t).sum();
+        off2[j] = alpha * alpha;
+        if vv == 0.0 {
+            continue;
+        }
+        let tau = 2.0 / vv;
+        // p = tau S v, S = g[j+1.., j+1..]; w = p - (tau/2)(v.p) v.
+        let w = &mut w[..m];
+        for (c, wc) in w.iter_mut().enumerate() {
+            let col = &g[(j + 1 + c) * k + j + 1..(j + 2 + c) * k];
+            *wc = tau * col.iter().zip(v.iter()).map(|(s, t)| s * t).sum::<f64>();
+        }
+        let kk = 0.5 * tau * v.iter().zip(w.iter()).map(|(s, t)| s * t).sum::<f64>();
+        w.iter_mut().zip(v.iter()).for_each(|(wi, vi)| *wi -= kk * vi);
+        // S -= v w^T + w v^T.
+        for c in 0..m {
+            let (vc, wc) = (v[c], w[c]);
+            let col = &mut g[(j + 1 + c) * k + j + 1..(j + 2 + c) * k];
+            for r in 0..m {
+                col[r] -= v[r] * wc + w[r] * vc;
+            }
+        }
+    }
+    for i in 0..k {
+        diag[i] = g[i * k + i];
+    }
+    if k >= 2 {
+        let last = g[(k - 2) * k + k - 1];
+        off2[k - 2] = last * last;
+    }
+}
+
+/// The smallest eigenvalue of the symmetric tridiagonal matrix (`diag`,
+/// squared off-diagonal `off2`) by Newton's iteration from `start`, which
+/// must lie below it; `None` if it does not (a pivot of T - start I is not
+/// positive).
+fn newton_smallest(diag: &[f64], off2: &[f64], start: f64) -> Option<f64> {
+    let mut mu = start;
+    for iteration in 0..MAX_NEWTON {
+        // Pivots d_i of T - mu I and their derivatives; s = sum d_i'/d_i.
+        let (mut d, mut dd, mut s) = (1.0, 0.0, 0.0);
+        for (i, &a) in diag.iter().enumerate() {
+            let e = if i == 0 { 0.0 } else { off2[i - 1] };
+            let (dn, ddn) = if e == 0.0 {
+                (a - mu, -1.0)
+            } else {
+                (a - mu - e / d, -1.0 + e * dd / (d * d))
+            };
+            if dn <= 0.0 {
+                // mu is at or above an eigenvalue: the start was not below
+                // it (exactly singular if the start is 0), or the last step
+                // rounded onto it (converged).
+                return if iteration > 0 {
+                    Some(mu)
+                } else {
+                    (mu == 0.0 && dn == 0.0).then_some(0.0)
+                };
+            }
+            (d, dd) = (dn, ddn);
+            s += dd / d;
+        }
+        let step = -1.0 / s;
+        mu += step;
+        if step <= 4.0 * f64::EPSILON * mu {
+            break;
+        }
+    }
+    Some(mu)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn reference_sigma(a: &DMatrix<f64>) -> f64 {
+        a.clone().svd(false, false).singular_values.min()
+    }
+
+    fn random(rows: usize, cols: usize, rng: &mut ChaCha8Rng) -> DMatrix<f64> {
+        DMatrix::from_fn(rows, cols, |_, _| rng.random_range(-1.0..1.0))
+    }
+
+    /// U diag(sigma) V^T with random orthogonal U, V.
+    fn with_singular_values(sigma: &[f64], cols: usize, rng: &mut ChaCha8Rng) -> DMatrix<f64> {
+        let k = sigma.len();
+        let u = random(k, k, rng).qr().q();
+        let v = random(cols, cols, rng).qr().q();
+        let mut s = DMatrix::zeros(k, cols);
+        for (i, &x) in sigma.iter().enumerate() {
+            s[(i, i)] = x;
+        }
+        u * s * v.transpose()
+    }
+
+    #[test]
+    fn exact_sigma_matches_the_svd_on_random_matrices() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for &(k, n) in &[(1, 1), (2, 3), (6, 6), (12, 12), (15, 17), (9, 12)] {
+            for _ in 0..50 {
+                let a = random(k, n, &mut rng);
+                let want = reference_sigma(&a);
+                let got = SingularityMonitor::new(k, n).exact(a.as_slice());
+                assert!((got - want).abs() <= 1e-10 * want.max(1e-3), "{k}x{n}: {got} vs {want}");
+            }
+        }
+    }
+
+    #[test]
+    fn nearly_equal_and_equal_smallest_singular_values_are_resolved() {
+        let mut rng = ChaCha8Rng::seed_from_u64(6);
+        for gap in [1e-2, 1e-6, 1e-10, 0.0] {
+            let mut sigma: Vec<f64> = (0..12).map(|i| 0.5 + 0.2 * i as f64).collect();
+            sigma[0] = 0.01;
+            sigma[1] = 0.01 * (1.0 + gap);
+            let a = with_singular_values(&sigma, 12, &mut rng);
+            let got = SingularityMonitor::new(12, 12).exact(a.as_slice());
+            assert!((got - 0.01).abs() < 1e-9, "gap {gap}: {got}");
+        }
+    }
+
+    #[test]
+    fn rank_deficient_and_zero_matrices_give_zero() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut sigma = vec![1.0; 6];
+        sigma[3] = 0.0;
+        let a = with_singular_values(&sigma, 8, &mut rng);
+        assert!(SingularityMonitor::new(6, 8).exact(a.as_slice()) < 1e-7);
+        assert_eq!(SingularityMonitor::new(3, 3).exact(&[0.0; 9]), 0.0);
+        let mut nan = vec![1.0; 9];
+        nan[4] = f64::NAN;
+        assert!(SingularityMonitor::new(3, 3).exact(&nan).is_nan());
+    }
+
+    /// The Weyl bound holds along a path of slowly changing matrices, is
+    /// tight when the matrix barely moved, and warm evaluations stay exact.
+    #[test]
+    fn the_lower_bound_holds_and_is_tight_for_small_changes() {
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let a0 = random(12, 12, &mut rng);
+        let da = random(12, 12, &mut rng) * 1e-4;
+        let mut monitor = SingularityMonitor::new(12, 12);
+        assert_eq!(monitor.lower_bound(a0.as_slice()), f64::NEG_INFINITY);
+        monitor.exact(a0.as_slice());
+        for step in 1..200 {
+            let a = &a0 + &da * step as f64;
+            let exact = reference_sigma(&a);
+            let bound = monitor.lower_bound(a.as_slice());
+            assert!(bound <= exact, "step {step}: bound {bound} above sigma {exact}");
+            if step % 5 == 0 {
+                let got = monitor.exact(a.as_slice());
+                assert!(
+                    (got - exact).abs() < 1e-11 * exact.max(1.0),
+                    "step {step}: {got} vs {exact}"
+                );
+            }
+        }
+        let a = &a0 + &da * 200.0;
+        let gap = monitor.exact(a.as_slice()) - monitor.lower_bound((&a + &da).as_slice());
+        assert!(gap <= da.norm() * (1.0 + 1e-12));
+    }
+}
