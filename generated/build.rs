@@ -58,6 +58,7 @@ fn entry(desc: &RobotDescription, yaml: &str, label: &str, code: &spacearm_codeg
                 tip_bias_accelerations: #m::tip_bias_accelerations,
                 factor_mass_matrix: #m::factor_mass_matrix,
                 solve_mass_matrix: #m::solve_mass_matrix,
+                stage: #m::stage,
             },
             ops: &[#(#ops),*],
         }

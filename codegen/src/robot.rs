@@ -25,6 +25,8 @@ struct Recorded {
     graph: Graph,
     /// M, column-major.
     m: Vec<Id>,
+    /// The L^T D L factors of M at `factor_pattern` (unrolled tree factorisation).
+    factors: Vec<Id>,
     /// dM/dq_k, column-major, per joint.
     dm: Vec<Vec<Id>>,
     /// C.
@@ -52,6 +54,10 @@ fn record(model: &Model) -> Recorded {
     comp.update(model, &kin);
     let mut m = vec![Sym::zero(); nv * nv];
     mass_matrix(model, &kin, &comp, &mut m);
+    let parent = velocity_parents(model);
+    let mut h = m.clone();
+    factor_in_place(&parent, &mut h);
+    let factors = factor_pattern(&parent).iter().map(|&i| h[i].0).collect();
     let m = ids(&m);
     let dm = (0..n as u32)
         .map(|k| rec.with_graph(|g| g.derivatives(&m, k)))
@@ -73,6 +79,7 @@ fn record(model: &Model) -> Recorded {
     Recorded {
         graph: rec.finish(),
         m,
+        factors,
         dm,
         c: ids(&c),
         jac,
@@ -308,25 +315,7 @@ pub fn functions(model: &Model) -> Vec<GeneratedFunction> {
         },
     );
     let arms = index(model.arms.len());
-    let jac_blocks = r
-        .jac
-        .iter()
-        .enumerate()
-        .flat_map(|(a, (jb, jm))| {
-            let a = index(a);
-            let len = index(jm.len());
-            [
-                StoreBlock {
-                    setup: quote!(let o = jac[#a].base.as_mut_slice();),
-                    stores: dense_stores(jb, &o),
-                },
-                StoreBlock {
-                    setup: quote!(let o = jac[#a].joints.as_mut_slice(); assert_eq!(o.len(), #len);),
-                    stores: dense_stores(jm, &o),
-                },
-            ]
-        })
-        .collect();
+    let jac_blocks = jacobian_blocks(&r, quote!(jac));
     push(
         "tip_jacobians",
         Function {
@@ -337,27 +326,7 @@ pub fn functions(model: &Model) -> Vec<GeneratedFunction> {
             outputs: jac_blocks,
         },
     );
-    let pose_blocks = r
-        .poses
-        .iter()
-        .enumerate()
-        .map(|(a, (rot, origin))| {
-            let a = index(a);
-            let mut stores = Vec::new();
-            for (i, id) in rot.iter().enumerate() {
-                let (row, col) = (index(i / 3), index(i % 3));
-                stores.push((quote!(p.rotation[#row][#col]), *id));
-            }
-            for (i, id) in origin.iter().enumerate() {
-                let i = index(i);
-                stores.push((quote!(p.origin[#i]), *id));
-            }
-            StoreBlock {
-                setup: quote!(let p = &mut poses[#a];),
-                stores,
-            }
-        })
-        .collect();
+    let pose_blocks = pose_blocks(&r, quote!(poses));
     push(
         "tip_poses",
         Function {
@@ -390,6 +359,97 @@ pub fn functions(model: &Model) -> Vec<GeneratedFunction> {
             outputs: acc_blocks,
         },
     );
+    push("stage", stage_function(model, &r, &q_check, &eta_check));
     out.extend(factorization_functions(model));
     out
+}
+
+/// The fused stage function: M, its factors, C, the tip Jacobians and the
+/// tip poses in one pass over the shared graph (one sin/cos call, the
+/// kinematics once).
+fn stage_function(model: &Model, r: &Recorded, q_check: &TokenStream, eta_check: &TokenStream) -> Function {
+    let nv = model.nv();
+    let (arms, nn, nvt) = (index(model.arms.len()), index(nv * nv), index(nv));
+    let o = quote!(o);
+    let pattern = factor_pattern(&velocity_parents(model));
+    let mut outputs = vec![
+        StoreBlock {
+            setup: quote!(let o = out.m.as_mut_slice(); assert_eq!(o.len(), #nn); o.fill(0.0);),
+            stores: symmetric_stores(&r.graph, nv, &r.m, &o),
+        },
+        StoreBlock {
+            setup: quote!(let o = out.factors.factors_mut(); assert_eq!(o.len(), #nn);),
+            stores: r
+                .factors
+                .iter()
+                .zip(&pattern)
+                .map(|(id, &i)| {
+                    let i = index(i);
+                    (quote!(o[#i]), *id)
+                })
+                .collect(),
+        },
+        StoreBlock {
+            setup: quote!(let o = out.c.as_mut_slice(); assert_eq!(o.len(), #nvt);),
+            stores: dense_stores(&r.c, &o),
+        },
+    ];
+    outputs.extend(jacobian_blocks(r, quote!(out.jacobians)));
+    outputs.extend(pose_blocks(r, quote!(out.tip_poses)));
+    Function {
+        name: ident("stage"),
+        doc: "Writes M (both triangles), its tree factors (the layout of `TreeFactorization`), C, \
+              the tip Jacobians and the tip poses into `out`, sharing one evaluation of the kinematics."
+            .into(),
+        params: quote!(q: &[f64], eta: &[f64], out: &mut spacearm_runtime::dynamics::StageOut<'_>),
+        checks: quote!(#q_check #eta_check assert_eq!(out.jacobians.len(), #arms); assert_eq!(out.tip_poses.len(), #arms);),
+        outputs,
+    }
+}
+
+/// Stores of Jb and Jm of every arm into the `TipJacobian` slice `jac`.
+fn jacobian_blocks(r: &Recorded, jac: TokenStream) -> Vec<StoreBlock> {
+    let o = quote!(o);
+    r.jac
+        .iter()
+        .enumerate()
+        .flat_map(|(a, (jb, jm))| {
+            let a = index(a);
+            let len = index(jm.len());
+            [
+                StoreBlock {
+                    setup: quote!(let o = #jac[#a].base.as_mut_slice();),
+                    stores: dense_stores(jb, &o),
+                },
+                StoreBlock {
+                    setup: quote!(let o = #jac[#a].joints.as_mut_slice(); assert_eq!(o.len(), #len);),
+                    stores: dense_stores(jm, &o),
+                },
+            ]
+        })
+        .collect()
+}
+
+/// Stores of every tip pose into the `Pose` slice `poses`.
+fn pose_blocks(r: &Recorded, poses: TokenStream) -> Vec<StoreBlock> {
+    r.poses
+        .iter()
+        .enumerate()
+        .map(|(a, (rot, origin))| {
+            let a = index(a);
+            let mut stores = Vec::new();
+            for (i, id) in rot.iter().enumerate() {
+                let (row, col) = (index(i / 3), index(i % 3));
+                stores.push((quote!(p.rotation[#row][#col]), *id));
+            }
+            for (i, id) in origin.iter().enumerate() {
+                let i = index(i);
+                stores.push((quote!(p.origin[#i]), *id));
+            }
+            StoreBlock {
+                setup: quote!(let p = &mut #poses[#a];),
+                stores,
+            }
+        })
+        .collect()
 }

@@ -5,6 +5,7 @@
 //! rebuild. [`GeneratedDynamics::new`] refuses a description that differs
 //! from the one the code was generated from.
 
+use spacearm_runtime::dynamics::StageOut;
 use spacearm_runtime::dynamics::kinematics::Pose;
 use spacearm_runtime::dynamics::tree_factorization::{TreeFactorization, velocity_parents};
 use spacearm_runtime::nalgebra::{DMatrix, DVector};
@@ -27,6 +28,8 @@ pub struct Functions {
     /// The L^T D L factorisation of M along the tree, unrolled.
     pub factor_mass_matrix: fn(&[f64], &mut [f64]),
     pub solve_mass_matrix: fn(&[f64], &mut [f64]),
+    /// M, its factors, C, the tip Jacobians and poses in one pass.
+    pub stage: fn(&[f64], &[f64], &mut StageOut<'_>),
 }
 
 /// A robot built in at compile time.
@@ -140,6 +143,18 @@ impl Dynamics for GeneratedDynamics {
             return f.solve(x);
         }
         (self.robot.functions.solve_mass_matrix)(f.factors(), x);
+    }
+
+    fn stage(&mut self, q: &[f64], eta: &[f64], out: &mut StageOut<'_>) -> bool {
+        if out.factors.parents() != self.parents.as_slice() {
+            self.mass_matrix(q, out.m);
+            self.bias(q, eta, out.c);
+            self.tip_jacobians(q, out.jacobians);
+            self.tip_poses(q, out.tip_poses);
+            return out.factors.factor(out.m);
+        }
+        (self.robot.functions.stage)(q, eta, out);
+        out.factors.is_positive_definite()
     }
 
     fn boxed_clone(&self) -> Box<dyn Dynamics> {

@@ -53,7 +53,7 @@
 use std::cell::{Cell, RefCell};
 use std::ops::Range;
 
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
 
 use super::linalg::{self, Lu};
 use super::rotation::{left_jacobian, left_jacobian_inverse, left_jacobian_inverse_rate, rotation_vector};
@@ -173,14 +173,12 @@ impl TipDeviation {
 /// Preallocated matrices of one control evaluation.
 #[derive(Debug, Clone)]
 struct Workspace {
-    /// Hb, then its Cholesky factor.
-    hb: DMatrix<f64>,
-    /// Hbm, 6 x n.
-    hbm: DMatrix<f64>,
+    /// Hb^-1.
+    hb_inv: Matrix6<f64>,
+    /// Hb^-1 u.
+    hb_inv_u: Vector6<f64>,
     /// X = Hb^-1 Hbm, 6 x n.
     x: DMatrix<f64>,
-    /// H*, n x n.
-    hstar: DMatrix<f64>,
     /// Task rows of Jb (k x 6) and Jm (k x n, block structure).
     jb: DMatrix<f64>,
     jm: DMatrix<f64>,
@@ -263,10 +261,9 @@ impl ImpedanceController {
         let n = model.dof();
         let joints: Vec<_> = model.arms.iter().map(|a| a.joints.clone()).collect();
         let ws = Workspace {
-            hb: DMatrix::zeros(6, 6),
-            hbm: DMatrix::zeros(6, n),
+            hb_inv: Matrix6::zeros(),
+            hb_inv_u: Vector6::zeros(),
             x: DMatrix::zeros(6, n),
-            hstar: DMatrix::zeros(n, n),
             jb: DMatrix::zeros(k, 6),
             jm: DMatrix::zeros(k, n),
             jh: DMatrix::zeros(k, n),
@@ -349,41 +346,34 @@ impl ImpedanceController {
         }
     }
 
-    /// Step 3 (partition): X, H*, Jh*, u = Fb + Jb^T Fh_b - cb and r -= Jb Hb^-1 u.
-    fn reduce(&mut self, input: &ControlInput<'_>) -> Result<Vector6<f64>, ControlError> {
+    /// Step 3 (partition): Hb^-1 (6 x 6 Cholesky), X = Hb^-1 Hbm, Jh* = Jm - Jb X,
+    /// u = Fb + Jb^T Fh_b - cb, and r -= Jb Hb^-1 u. H* is never formed
+    /// (see [`Self::torques_from`]).
+    fn reduce(&mut self, input: &ControlInput<'_>) -> Result<(), ControlError> {
         let s = input.snapshot;
         let ws = &mut self.ws;
-        let n = ws.qdd.len();
-        let nv = n + 6;
+        let nv = s.m.nrows();
         let m = s.m.as_slice();
-        for j in 0..6 {
-            ws.hb.as_mut_slice()[6 * j..6 * j + 6].copy_from_slice(&m[nv * j..nv * j + 6]);
-        }
-        if !linalg::cholesky_in_place(&mut ws.hb) {
+        let hb = Matrix6::from_fn(|i, j| m[i + nv * j]);
+        let Some(cholesky) = hb.cholesky() else {
             return Err(ControlError::BaseInertia { t: input.t });
+        };
+        ws.hb_inv = cholesky.inverse();
+        for (j, xj) in ws.x.as_mut_slice().chunks_exact_mut(6).enumerate() {
+            let hbm_j = Vector6::from_column_slice(&m[nv * (6 + j)..nv * (6 + j) + 6]);
+            xj.copy_from_slice((ws.hb_inv * hbm_j).as_slice());
         }
-        // Column j of M's joint block: [Hbm; Hm] column j.
-        for j in 0..n {
-            let col = &m[nv * (6 + j)..nv * (7 + j)];
-            ws.hbm.as_mut_slice()[6 * j..6 * j + 6].copy_from_slice(&col[..6]);
-            let xj = &mut ws.x.as_mut_slice()[6 * j..6 * j + 6];
-            xj.copy_from_slice(&col[..6]);
-            linalg::cholesky_solve(&ws.hb, xj);
-            ws.hstar.as_mut_slice()[n * j..n * (j + 1)].copy_from_slice(&col[6..]);
-        }
-        linalg::mul_tn_add(&mut ws.hstar, -1.0, &ws.hbm, &ws.x);
         ws.jh.copy_from(&ws.jm);
         linalg::mul_add(&mut ws.jh, -1.0, &ws.jb, &ws.x);
         let mut u = Vector6::from_column_slice(&input.base_wrench[..]) - s.c.fixed_rows::<6>(0);
         for (jac, fh) in s.jacobians.iter().zip(&ws.fh_b) {
             u += jac.base.tr_mul(fh);
         }
-        let mut hb_inv_u = u;
-        linalg::cholesky_solve(&ws.hb, hb_inv_u.as_mut_slice());
-        for row in 0..ws.r.len() {
-            ws.r[row] -= (0..6).map(|c| ws.jb[(row, c)] * hb_inv_u[c]).sum::<f64>();
+        ws.hb_inv_u = ws.hb_inv * u;
+        for (row, r) in ws.r.iter_mut().enumerate() {
+            *r -= (0..6).map(|c| ws.jb[(row, c)] * ws.hb_inv_u[c]).sum::<f64>();
         }
-        Ok(u)
+        Ok(())
     }
 
     /// Solves Jh* q'' = r (into `ws.qdd`), handling near-singularity: the
@@ -442,14 +432,24 @@ impl ImpedanceController {
         self.damping
     }
 
-    /// Step 4: tau = H* q'' + cm - Jm^T Fh_b + X^T u.
-    fn torques_from(&self, input: &ControlInput<'_>, u: &Vector6<f64>, tau: &mut [f64]) {
+    /// Step 4: tau = H* q'' + cm - Jm^T Fh_b + X^T u, evaluated without H*
+    /// as Hm q'' + cm - Hbm^T (X q'' - Hb^-1 u) - Jm^T Fh_b
+    /// (H* = Hm - Hbm^T X and X^T u = Hbm^T Hb^-1 u).
+    fn torques_from(&self, input: &ControlInput<'_>, tau: &mut [f64]) {
         let s = input.snapshot;
         let ws = &self.ws;
+        let nv = s.m.nrows();
+        let m = s.m.as_slice();
+        let qdd = ws.qdd.as_slice();
+        let mut y = -ws.hb_inv_u;
+        for (xj, qj) in ws.x.as_slice().chunks_exact(6).zip(qdd) {
+            y += Vector6::from_column_slice(xj) * *qj;
+        }
         for (i, t) in tau.iter_mut().enumerate() {
-            let inertial: f64 = (0..ws.qdd.len()).map(|j| ws.hstar[(i, j)] * ws.qdd[j]).sum();
-            let coupling: f64 = (0..6).map(|k| ws.x[(k, i)] * u[k]).sum();
-            *t = inertial + s.c[6 + i] + coupling;
+            let col = &m[nv * (6 + i)..nv * (7 + i)];
+            let inertial: f64 = col[6..].iter().zip(qdd).map(|(h, q)| h * q).sum();
+            let coupling: f64 = col[..6].iter().zip(y.iter()).map(|(h, y)| h * y).sum();
+            *t = inertial + s.c[6 + i] - coupling;
         }
         for (a, joints) in self.joints.iter().enumerate() {
             let jac = &s.jacobians[a];
@@ -473,9 +473,9 @@ fn gram_factor(a: &DMatrix<f64>, lambda2: f64, y: &mut DMatrix<f64>) -> bool {
 impl JointController for ImpedanceController {
     fn torques(&mut self, input: &ControlInput<'_>, tau: &mut [f64]) -> Result<(), ControlError> {
         self.task(input);
-        let u = self.reduce(input)?;
+        self.reduce(input)?;
         self.solve_task(input.t)?;
-        self.torques_from(input, &u, tau);
+        self.torques_from(input, tau);
         if tau.iter().all(|x| x.is_finite()) {
             Ok(())
         } else {

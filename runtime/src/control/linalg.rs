@@ -7,7 +7,7 @@
 //!
 //! - [`Lu`]: P A = L U with partial pivoting.
 //! - [`cholesky_in_place`] / [`cholesky_solve`]: A = U^T U for SPD A.
-//! - [`mul_add`], [`mul_tn_add`], [`mul_nt_add`]: C += alpha op(A) op(B).
+//! - [`mul_add`], [`mul_nt_add`]: C += alpha op(A) op(B).
 //!
 //! Matrices are column-major and contiguous; the kernels run over whole
 //! column slices (dot products and axpys) rather than element indexing.
@@ -155,17 +155,6 @@ pub fn mul_add(c: &mut DMatrix<f64>, alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f
     }
 }
 
-/// C += alpha A^T B.
-pub fn mul_tn_add(c: &mut DMatrix<f64>, alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f64>) {
-    let (k, m) = a.shape();
-    debug_assert_eq!((m, b.ncols(), k), (c.nrows(), c.ncols(), b.nrows()));
-    for (cj, bj) in c.as_mut_slice().chunks_exact_mut(m).zip(b.as_slice().chunks_exact(k)) {
-        for (cij, ai) in cj.iter_mut().zip(a.as_slice().chunks_exact(k)) {
-            *cij += alpha * dot(ai, bj);
-        }
-    }
-}
-
 /// C += alpha A B^T.
 pub fn mul_nt_add(c: &mut DMatrix<f64>, alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f64>) {
     let (m, k) = a.shape();
@@ -239,9 +228,6 @@ mod tests {
     fn products_match_nalgebra() {
         let a = test_matrix(5, 1).columns(0, 3).into_owned();
         let b = test_matrix(5, 2).columns(0, 4).into_owned();
-        let mut c = DMatrix::zeros(3, 4);
-        mul_tn_add(&mut c, 2.0, &a, &b);
-        assert!((c - a.transpose() * &b * 2.0).norm() < 1e-14);
         let mut d = DMatrix::zeros(5, 5);
         mul_nt_add(&mut d, -1.0, &a, &a);
         assert!((d + &a * a.transpose()).norm() < 1e-14);

@@ -12,7 +12,7 @@
 use nalgebra::{DMatrix, DVector, Matrix3, UnitQuaternion, Vector3, Vector6};
 
 use crate::dynamics::kinematics::Pose;
-use crate::dynamics::{Dynamics, TipJacobian};
+use crate::dynamics::{Dynamics, StageOut, TipJacobian, TreeFactorization};
 use crate::model::Model;
 
 /// One tip's pose and motion.
@@ -43,6 +43,10 @@ pub struct Snapshot {
     pub eta: DVector<f64>,
     /// M(q).
     pub m: DMatrix<f64>,
+    /// M factored along the kinematic tree.
+    pub factors: TreeFactorization,
+    /// Whether M is positive definite (the factorisation succeeded).
+    pub positive_definite: bool,
     /// C(q, eta).
     pub c: DVector<f64>,
     /// Jb, Jm of every arm.
@@ -78,6 +82,8 @@ impl Snapshot {
             rotation: Matrix3::identity(),
             eta: DVector::zeros(nv),
             m: DMatrix::zeros(nv, nv),
+            factors: TreeFactorization::for_model(model),
+            positive_definite: false,
             c: DVector::zeros(nv),
             jacobians: TipJacobian::for_model(model),
             tip_poses: vec![pose; arms],
@@ -96,8 +102,8 @@ impl Snapshot {
         Vector3::new(self.eta[3], self.eta[4], self.eta[5])
     }
 
-    /// Evaluates the base pose, M, C, the Jacobians and the tips' poses and
-    /// velocities at (pose, q, eta).
+    /// Evaluates the base pose, M and its factors, C, the Jacobians and the
+    /// tips' poses and velocities at (pose, q, eta).
     pub fn update(
         &mut self,
         dynamics: &mut dyn Dynamics,
@@ -110,10 +116,17 @@ impl Snapshot {
         self.attitude = *attitude;
         self.rotation = *attitude.to_rotation_matrix().matrix();
         self.eta.copy_from_slice(eta);
-        dynamics.mass_matrix(q, &mut self.m);
-        dynamics.bias(q, eta, &mut self.c);
-        dynamics.tip_jacobians(q, &mut self.jacobians);
-        dynamics.tip_poses(q, &mut self.tip_poses);
+        self.positive_definite = dynamics.stage(
+            q,
+            eta,
+            &mut StageOut {
+                m: &mut self.m,
+                factors: &mut self.factors,
+                c: &mut self.c,
+                jacobians: &mut self.jacobians,
+                tip_poses: &mut self.tip_poses,
+            },
+        );
         let model = dynamics.model();
         for (a, arm) in model.arms.iter().enumerate() {
             let twist = tip_twist(&self.jacobians[a], eta, arm.joints.clone());

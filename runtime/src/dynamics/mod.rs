@@ -48,6 +48,21 @@ impl TipJacobian {
     }
 }
 
+/// Where [`Dynamics::stage`] writes: everything a simulation stage reads
+/// about the robot at one state.
+pub struct StageOut<'a> {
+    /// M(q).
+    pub m: &'a mut DMatrix<f64>,
+    /// M factored along the kinematic tree.
+    pub factors: &'a mut TreeFactorization,
+    /// C(q, eta).
+    pub c: &'a mut DVector<f64>,
+    /// Jb and Jm of every arm.
+    pub jacobians: &'a mut [TipJacobian],
+    /// Tip poses in the base frame.
+    pub tip_poses: &'a mut [Pose<f64>],
+}
+
 /// What a dynamics backend computes. Both the generic runtime and the
 /// generated code implement it, so everything above (forward dynamics,
 /// controllers, simulator, studies) runs on either.
@@ -86,6 +101,19 @@ pub trait Dynamics: Send {
     /// [`factor_mass_matrix`](Self::factor_mass_matrix) of the same backend.
     fn solve_mass_matrix(&mut self, f: &TreeFactorization, x: &mut [f64]) {
         f.solve(x);
+    }
+
+    /// M, its factorisation, C, the tip Jacobians and the tip poses at
+    /// (q, eta): what the simulator reads at every integrator stage, in one
+    /// pass where the backend can share the work (the generated backend
+    /// evaluates one fused function). Returns `false` if M is not positive
+    /// definite.
+    fn stage(&mut self, q: &[f64], eta: &[f64], out: &mut StageOut<'_>) -> bool {
+        self.mass_matrix(q, out.m);
+        self.bias(q, eta, out.c);
+        self.tip_jacobians(q, out.jacobians);
+        self.tip_poses(q, out.tip_poses);
+        self.factor_mass_matrix(out.m, out.factors)
     }
 
     /// A fresh copy with its own scratch space.

@@ -33,8 +33,8 @@ use super::log::{Sample, Sink};
 use super::state::{InitialConditions, StateLayout, StateView, normalize_quaternion};
 use crate::control::base::{BaseController, BaseFeedback, BaseReference};
 use crate::control::{ControlError, ControlInput, JointController, Snapshot, TipDeviation, TipReference};
+use crate::dynamics::Dynamics;
 use crate::dynamics::momentum::{base_momentum, inertial_momentum};
-use crate::dynamics::{Dynamics, TreeFactorization};
 use crate::model::Model;
 
 /// When the joint controller is evaluated.
@@ -101,8 +101,6 @@ struct Plant {
     tau: Vec<f64>,
     /// Generalised force, then eta'.
     force: Vec<f64>,
-    /// M factored along the kinematic tree (by the backend).
-    factors: TreeFactorization,
     /// Evaluate the controller at the next `rate` call.
     control_now: bool,
     /// That evaluation is a sampling instant (stateful controllers advance).
@@ -138,10 +136,10 @@ impl Plant {
                 self.force[6 + j] += (0..6).map(|r| jac.joints[(r, c)] * fh[r]).sum::<f64>();
             }
         }
-        if !self.dynamics.factor_mass_matrix(&s.m, &mut self.factors) {
+        if !s.positive_definite {
             return Err(SimError::MassMatrix { t });
         }
-        self.dynamics.solve_mass_matrix(&self.factors, &mut self.force);
+        self.dynamics.solve_mass_matrix(&s.factors, &mut self.force);
         Ok(())
     }
 
@@ -304,7 +302,6 @@ impl Simulation {
             measured: vec![[0.0; 6]; model.arms.len()],
             tau: vec![0.0; n],
             force: vec![0.0; n + 6],
-            factors: TreeFactorization::for_model(&model),
             control_now: false,
             sampling: false,
             control_period: match rate {
