@@ -400,7 +400,9 @@ impl Simulation {
         self.plant.rate(t, &self.y, self.rk4.first_stage_mut())
     }
 
-    fn step(&mut self, sink: &mut dyn Sink) -> Result<(), SimError> {
+    /// Advances one integrator step (logging its first stage to `sink` if
+    /// the step is a multiple of the decimation).
+    pub fn step(&mut self, sink: &mut dyn Sink) -> Result<(), SimError> {
         self.evaluate_first_stage()?;
         if self.k.is_multiple_of(self.timing.decimation) {
             self.record(sink);
