@@ -75,24 +75,93 @@ pub struct Emitted {
     pub ops: OpCounts,
 }
 
+/// How the emitted function spells nodes: temporaries `t0, t1, ..` and
+/// sines and cosines `s0, c0, ..` numbered in emission order, so that one new
+/// node renames nothing emitted before it.
+struct Names<'a> {
+    graph: &'a Graph,
+    var: VarNames<'a>,
+    /// Ordinal of each emitted operation node (`u32::MAX`: none).
+    temps: Vec<u32>,
+    /// Ordinal of each argument whose sine or cosine is taken.
+    trig: Vec<u32>,
+}
+
+impl<'a> Names<'a> {
+    /// Numbers the live nodes of `graph` in graph (= emission) order.
+    fn new(graph: &'a Graph, live: &[bool], var: VarNames<'a>) -> Self {
+        let n = graph.nodes().len();
+        let (mut temps, mut trig) = (vec![u32::MAX; n], vec![u32::MAX; n]);
+        let (mut nt, mut ns) = (0, 0);
+        for (i, node) in graph.nodes().iter().enumerate() {
+            if !live[i] {
+                continue;
+            }
+            match *node {
+                Node::Const(_) | Node::Var(_) => {}
+                Node::Sin(a) | Node::Cos(a) => {
+                    if trig[a.0 as usize] == u32::MAX {
+                        trig[a.0 as usize] = ns;
+                        ns += 1;
+                    }
+                }
+                _ => {
+                    temps[i] = nt;
+                    nt += 1;
+                }
+            }
+        }
+        Names {
+            graph,
+            var,
+            temps,
+            trig,
+        }
+    }
+
+    fn temp(&self, id: Id) -> Ident {
+        Ident::new(&format!("t{}", self.temps[id.0 as usize]), Span::call_site())
+    }
+
+    fn sin(&self, arg: Id) -> Ident {
+        Ident::new(&format!("s{}", self.trig[arg.0 as usize]), Span::call_site())
+    }
+
+    fn cos(&self, arg: Id) -> Ident {
+        Ident::new(&format!("c{}", self.trig[arg.0 as usize]), Span::call_site())
+    }
+
+    /// How a node is referred to where it is used.
+    fn operand(&self, id: Id) -> TokenStream {
+        match self.graph.node(id) {
+            Node::Const(bits) => literal(f64::from_bits(bits)),
+            Node::Var(k) => (self.var)(k),
+            Node::Sin(a) => self.sin(a).into_token_stream(),
+            Node::Cos(a) => self.cos(a).into_token_stream(),
+            _ => self.temp(id).into_token_stream(),
+        }
+    }
+}
+
 /// Emits `f` over `graph`.
 pub fn emit(graph: &Graph, f: &Function, var: VarNames) -> Emitted {
     let roots: Vec<Id> = f.outputs.iter().flat_map(|b| b.stores.iter().map(|s| s.1)).collect();
     let live = reachable(graph, &roots);
+    let names = Names::new(graph, &live, var);
     let mut ops = OpCounts::default();
-    let (mut lets, hoisted) = hoisted_trig(graph, &live, var, &mut ops);
+    let (mut lets, hoisted) = hoisted_trig(&names, &live, &mut ops);
     for (i, node) in graph.nodes().iter().enumerate() {
         if !live[i] || hoisted[i] {
             continue;
         }
-        if let Some(stmt) = statement(graph, Id(i as u32), *node, &live, var, &mut ops) {
+        if let Some(stmt) = statement(&names, Id(i as u32), *node, &live, &mut ops) {
             lets.push(stmt);
         }
     }
     let blocks = f.outputs.iter().map(|b| {
         let setup = &b.setup;
         let stores = b.stores.iter().map(|(lv, id)| {
-            let v = operand(graph, *id, var);
+            let v = names.operand(*id);
             quote!(#lv = #v;)
         });
         quote!({ #setup #(#stores)* })
@@ -114,7 +183,8 @@ pub fn emit(graph: &Graph, f: &Function, var: VarNames) -> Emitted {
 /// The sines and cosines of every input variable the function uses, computed
 /// by one vectorised call at its top. Returns the statements and which nodes
 /// they define.
-fn hoisted_trig(graph: &Graph, live: &[bool], var: VarNames, ops: &mut OpCounts) -> (Vec<TokenStream>, Vec<bool>) {
+fn hoisted_trig(names: &Names, live: &[bool], ops: &mut OpCounts) -> (Vec<TokenStream>, Vec<bool>) {
+    let graph = names.graph;
     let mut hoisted = vec![false; live.len()];
     let mut args: Vec<Id> = Vec::new();
     for (i, node) in graph.nodes().iter().enumerate() {
@@ -131,10 +201,10 @@ fn hoisted_trig(graph: &Graph, live: &[bool], var: VarNames, ops: &mut OpCounts)
         return (Vec::new(), hoisted);
     }
     ops.sin_cos += args.len();
-    let inputs = args.iter().map(|a| operand(graph, *a, var));
+    let inputs = args.iter().map(|a| names.operand(*a));
     let mut stmts = vec![quote!(let (sin, cos) = spacearm_runtime::trig::sin_cos([#(#inputs),*]);)];
     for (k, a) in args.iter().enumerate() {
-        let (s, c, k) = (sin_name(*a), cos_name(*a), Literal::usize_unsuffixed(k));
+        let (s, c, k) = (names.sin(*a), names.cos(*a), Literal::usize_unsuffixed(k));
         stmts.push(quote!(let #s = sin[#k]; let #c = cos[#k];));
     }
     (stmts, hoisted)
@@ -164,29 +234,6 @@ fn children(n: Node) -> Vec<Id> {
     }
 }
 
-fn temp(id: Id) -> Ident {
-    Ident::new(&format!("t{}", id.0), Span::call_site())
-}
-
-fn sin_name(arg: Id) -> Ident {
-    Ident::new(&format!("s{}", arg.0), Span::call_site())
-}
-
-fn cos_name(arg: Id) -> Ident {
-    Ident::new(&format!("c{}", arg.0), Span::call_site())
-}
-
-/// How a node is referred to where it is used.
-fn operand(graph: &Graph, id: Id, var: VarNames) -> TokenStream {
-    match graph.node(id) {
-        Node::Const(bits) => literal(f64::from_bits(bits)),
-        Node::Var(k) => var(k),
-        Node::Sin(a) => sin_name(a).into_token_stream(),
-        Node::Cos(a) => cos_name(a).into_token_stream(),
-        _ => temp(id).into_token_stream(),
-    }
-}
-
 use quote::ToTokens;
 
 fn literal(v: f64) -> TokenStream {
@@ -198,16 +245,9 @@ fn literal(v: f64) -> TokenStream {
     }
 }
 
-fn statement(
-    graph: &Graph,
-    id: Id,
-    node: Node,
-    live: &[bool],
-    var: VarNames,
-    ops: &mut OpCounts,
-) -> Option<TokenStream> {
-    let o = |x: Id| operand(graph, x, var);
-    let t = temp(id);
+fn statement(names: &Names, id: Id, node: Node, live: &[bool], ops: &mut OpCounts) -> Option<TokenStream> {
+    let o = |x: Id| names.operand(x);
+    let t = names.temp(id);
     let expr = match node {
         Node::Const(_) | Node::Var(_) => return None,
         Node::Add(a, b) => {
@@ -235,7 +275,7 @@ fn statement(
             let a = o(a);
             quote!(-#a)
         }
-        Node::Sin(a) | Node::Cos(a) => return sin_cos(graph, id, a, live, var, ops),
+        Node::Sin(a) | Node::Cos(a) => return sin_cos(names, id, a, live, ops),
     };
     Some(quote!(let #t: f64 = #expr;))
 }
@@ -247,15 +287,15 @@ fn trig_pair(graph: &Graph, arg: Id, live: &[bool]) -> (Option<usize>, Option<us
 }
 
 /// `sin`, `cos` or both of `arg`, emitted at the first of the two nodes.
-fn sin_cos(graph: &Graph, id: Id, arg: Id, live: &[bool], var: VarNames, ops: &mut OpCounts) -> Option<TokenStream> {
-    let pair = trig_pair(graph, arg, live);
+fn sin_cos(names: &Names, id: Id, arg: Id, live: &[bool], ops: &mut OpCounts) -> Option<TokenStream> {
+    let pair = trig_pair(names.graph, arg, live);
     let first = pair.0.into_iter().chain(pair.1).min();
     if first != Some(id.0 as usize) {
         return None;
     }
     ops.sin_cos += 1;
-    let x = operand(graph, arg, var);
-    let (s, c) = (sin_name(arg), cos_name(arg));
+    let x = names.operand(arg);
+    let (s, c) = (names.sin(arg), names.cos(arg));
     Some(match pair {
         (Some(_), Some(_)) => quote!(let (#s, #c) = f64::sin_cos(#x);),
         (Some(_), None) => quote!(let #s = f64::sin(#x);),
