@@ -499,7 +499,7 @@ impl JointController for ImpedanceController {
         match self.sigma.get() {
             Sigma::Unknown => None,
             Sigma::Exact(sigma) => Some(sigma),
-            Sigma::Above(_) => Some(self.monitor.borrow().lower_bound(self.ws.jh.as_slice())),
+            Sigma::Above(bound) => Some(bound),
         }
     }
 
