@@ -76,8 +76,8 @@ impl DescriptionError {
 
     /// A YAML error, with serde_yaml's " at line L column C" moved into the
     /// `file:line:column:` prefix.
-    pub(crate) fn yaml(file: &str, err: &serde_yaml::Error) -> Self {
-        let (message, line, column) = crate::yaml_error::split(err);
+    pub(crate) fn yaml(file: &str, err: crate::yaml_error::YamlProblem) -> Self {
+        let crate::yaml_error::YamlProblem { message, line, column } = err;
         Self::Yaml {
             file: file.to_string(),
             message,
@@ -125,7 +125,7 @@ mod tests {
     #[test]
     fn yaml_from_serde_yaml_strips_the_trailing_location() {
         let parse: Result<std::collections::BTreeMap<String, f64>, _> = serde_yaml::from_str("a: 1\nb: abc\n");
-        let err = DescriptionError::yaml("r.yaml", &parse.unwrap_err());
+        let err = DescriptionError::yaml("r.yaml", parse.unwrap_err().into());
         let text = err.to_string();
         assert!(text.starts_with("r.yaml:2:4: "), "{text}");
         assert!(!text.contains("at line"), "{text}");

@@ -28,7 +28,7 @@ impl RobotDescription {
     /// Parses and validates a description given as YAML text; `file` names it
     /// in error messages.
     pub fn from_yaml(text: &str, file: &str) -> Result<Self, DescriptionError> {
-        let raw: RawRobot = serde_yaml::from_str(text).map_err(|err| DescriptionError::yaml(file, &err))?;
+        let raw: RawRobot = crate::yaml_error::parse(text).map_err(|err| DescriptionError::yaml(file, err))?;
         let robot = RobotDescription::from(raw);
         validate::validate(&robot, file)?;
         Ok(robot)

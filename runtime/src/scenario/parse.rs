@@ -342,7 +342,7 @@ impl Scenario {
     /// Parses and validates a scenario given as YAML text; `file` names it in
     /// errors and `dir` is the folder the robot path is relative to.
     pub fn from_yaml(text: &str, file: &str, dir: &Path) -> Result<Self, ScenarioError> {
-        let raw: RawScenario = serde_yaml::from_str(text).map_err(|e| ScenarioError::yaml(file, &e))?;
+        let raw: RawScenario = crate::yaml_error::parse(text).map_err(|e| ScenarioError::yaml(file, e))?;
         Check { file }.scenario(raw, dir)
     }
 }

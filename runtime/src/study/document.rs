@@ -264,7 +264,7 @@ fn read_text(path: &Path, file: &str) -> Result<String, StudyError> {
 }
 
 fn parse_yaml(text: &str, file: &str) -> Result<Value, StudyError> {
-    serde_yaml::from_str(text).map_err(|e| StudyError::yaml(file, &e))
+    crate::yaml_error::parse(text).map_err(|e| StudyError::yaml(file, e))
 }
 
 fn to_text(value: &Value, file: &str) -> Result<String, StudyError> {

@@ -58,8 +58,8 @@ impl StudyError {
     }
 
     /// A YAML error, with serde_yaml's " at line L column C" moved into the prefix.
-    pub fn yaml(file: &str, err: &serde_yaml::Error) -> Self {
-        let (message, line, column) = crate::yaml_error::split(err);
+    pub(crate) fn yaml(file: &str, err: crate::yaml_error::YamlProblem) -> Self {
+        let crate::yaml_error::YamlProblem { message, line, column } = err;
         Self::Yaml {
             file: file.to_string(),
             message,

@@ -166,7 +166,7 @@ impl Study {
                 "the scenario has no `study:` section (what varies, and how)",
             ));
         };
-        let raw: Doc = serde_yaml::from_str(text).map_err(|e| StudyError::yaml(file, &e))?;
+        let raw: Doc = crate::yaml_error::parse(text).map_err(|e| StudyError::yaml(file, e))?;
         let raw = raw
             .study
             .ok_or_else(|| StudyError::invalid(file, "study", "must be a mapping with `parameters`"))?;
