@@ -12,8 +12,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use spacearm_runtime::capture::{CaptureReport, CaptureRun};
 use spacearm_runtime::control::ControlError;
 use spacearm_runtime::scenario::{AnalyticResponse, Rate, Scenario};
-use spacearm_runtime::sim::log::Row;
-use spacearm_runtime::sim::{Recorder, Sample, SimError, Sink};
+use spacearm_runtime::sim::log::{Row, RowLayout};
+use spacearm_runtime::sim::{Recorder, Sample, SimError, Sink, StateLayout};
 use spacearm_runtime::study;
 
 use super::CliError;
@@ -93,12 +93,33 @@ struct Finished {
     capture: Option<CaptureReport>,
 }
 
+/// The most memory the in-memory log of one simulation may take.
+const MAX_LOG_BYTES: usize = 4 << 30;
+
+/// The recorder of `s`'s log, if it fits in [`MAX_LOG_BYTES`].
+fn recorder(s: &Scenario, layout: StateLayout) -> Result<Recorder, CliError> {
+    let rows = s.steps() / s.decimation + 2;
+    let row_bytes = 8 * RowLayout {
+        state: layout,
+        arms: s.robot.arms.len(),
+    }
+    .width();
+    if rows.saturating_mul(row_bytes) > MAX_LOG_BYTES {
+        return Err(CliError::Input(format!(
+            "{}: outputs.decimation: logging {rows} rows of {row_bytes} bytes would take more than {} GiB; raise outputs.decimation or shorten the duration",
+            s.file,
+            MAX_LOG_BYTES >> 30
+        )));
+    }
+    Ok(Recorder::new(layout, s.robot.arms.len(), rows))
+}
+
 /// A scenario without a target.
 fn simulate_plain(s: &Scenario, args: &Args, bar: &ProgressBar) -> Result<Finished, CliError> {
     let dynamics = backend::dynamics(&s.robot, args.backend).map_err(|e| CliError::Input(e.to_string()))?;
     let mut sim = s.simulation(dynamics).map_err(setup_error)?;
     let analytic = s.analytic_response(&sim);
-    let mut recorder = Recorder::new(sim.layout(), s.robot.arms.len(), s.steps() / s.decimation + 2);
+    let mut recorder = recorder(s, sim.layout())?;
     let result = sim.run(&mut Progress {
         recorder: &mut recorder,
         bar,
@@ -117,7 +138,7 @@ fn simulate_capture(s: &Scenario, args: &Args, bar: &ProgressBar) -> Result<Fini
     let dynamics = backend::dynamics(&s.robot, args.backend).map_err(|e| CliError::Input(e.to_string()))?;
     let mut run = CaptureRun::new(s, dynamics).map_err(setup_error)?;
     let layout = run.simulation().layout();
-    let mut recorder = Recorder::new(layout, s.robot.arms.len(), s.steps() / s.decimation + 2);
+    let mut recorder = recorder(s, layout)?;
     let report = run.run(&mut Progress {
         recorder: &mut recorder,
         bar,

@@ -46,6 +46,9 @@ use nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3, Vector6};
 
 pub use error::ScenarioError;
 
+/// The most integrator steps of one run (about three hours at 10 us a step).
+pub const MAX_STEPS: usize = 1_000_000_000;
+
 use crate::capture::{CaptureSpec, CaptureWorld};
 use crate::control::analytic::{ComponentResponse, SecondOrder};
 use crate::control::base::{BaseControlParams, BaseController, BaseReference, RigidBodyPlant};

@@ -13,7 +13,7 @@ use nalgebra::Vector3;
 use serde::Deserialize;
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 
-use super::{ControllerSpec, InitialState, JointRates, Rate, Scenario, ScenarioError};
+use super::{ControllerSpec, InitialState, JointRates, MAX_STEPS, Rate, Scenario, ScenarioError};
 use crate::capture::spec::{RawGrasp, RawSensors, RawTarget, capture_spec};
 use crate::control::base::BaseControlParams;
 use crate::control::{ArmImpedance, ImpedanceConfig, SingularityAction, SingularityPolicy, Task};
@@ -376,6 +376,15 @@ impl Check<'_> {
         })?;
         let step = self.positive("integrator.step", raw.integrator.step)?;
         let duration = self.positive("duration", raw.duration)?;
+        if duration / step > MAX_STEPS as f64 {
+            return Err(self.err(
+                "duration",
+                format!(
+                    "{duration} s at a step of {step} s is {:.3e} integrator steps, more than the {MAX_STEPS:.0e} a run may take",
+                    duration / step
+                ),
+            ));
+        }
         self.whole_multiple("duration", duration, step, "integrator steps")?;
         let controller = raw.controller.map(|c| self.controller(c, &robot, step)).transpose()?;
         let capture = capture_spec(self.file, raw.target, raw.grasp, raw.sensors, &robot)?;

@@ -120,7 +120,8 @@ impl RowLayout {
 }
 
 /// Samples kept in memory, one flat row each; the buffer is reserved up
-/// front so that recording does not allocate.
+/// front (up to [`Recorder::MAX_RESERVED`] rows) so that recording does not
+/// allocate.
 #[derive(Debug, Clone)]
 pub struct Recorder {
     layout: RowLayout,
@@ -128,10 +129,13 @@ pub struct Recorder {
 }
 
 impl Recorder {
-    /// A recorder with room for `rows` samples.
+    /// The most rows reserved up front; a longer log grows as it goes.
+    pub const MAX_RESERVED: usize = 1 << 20;
+
+    /// A recorder with room for `rows` samples (at most [`Self::MAX_RESERVED`]).
     pub fn new(state: StateLayout, arms: usize, rows: usize) -> Self {
         let layout = RowLayout { state, arms };
-        let data = Vec::with_capacity(rows * layout.width());
+        let data = Vec::with_capacity(rows.min(Self::MAX_RESERVED) * layout.width());
         Recorder { layout, data }
     }
 

@@ -257,10 +257,7 @@ impl ScenarioDocument {
 }
 
 fn read_text(path: &Path, file: &str) -> Result<String, StudyError> {
-    std::fs::read_to_string(path).map_err(|e| StudyError::Io {
-        file: file.to_string(),
-        message: format!("cannot read the file: {e}"),
-    })
+    std::fs::read_to_string(path).map_err(|e| StudyError::unreadable(file, format!("cannot read the file: {e}")))
 }
 
 fn parse_yaml(text: &str, file: &str) -> Result<Value, StudyError> {

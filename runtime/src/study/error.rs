@@ -49,6 +49,12 @@ impl StudyError {
         }
     }
 
+    /// An input that cannot be read (bad input, like a malformed one,
+    /// not a failure of the machine).
+    pub fn unreadable(file: &str, err: impl std::fmt::Display) -> Self {
+        Self::invalid(file, "", err.to_string())
+    }
+
     /// A file error.
     pub fn io(file: &std::path::Path, err: impl std::fmt::Display) -> Self {
         Self::Io {

@@ -22,6 +22,37 @@ pub const RUNS: &str = "runs.csv";
 pub const STUDY: &str = "study.json";
 /// The study-level figures.
 pub const SUMMARY: &str = "summary.json";
+/// The advisory lock of a folder being written.
+pub const LOCK: &str = ".spacearm.lock";
+/// The most runs of one study (its plan is held in memory).
+pub const MAX_RUNS: usize = 10_000_000;
+
+/// An output folder held for writing: an advisory lock on its [`LOCK`]
+/// file, released when this is dropped (or the process ends, however).
+#[derive(Debug)]
+pub struct FolderLock {
+    _file: std::fs::File,
+}
+
+/// Takes the lock of `dir` (created if missing), or says who holds it.
+pub fn lock(dir: &Path) -> Result<FolderLock, StudyError> {
+    std::fs::create_dir_all(dir).map_err(|e| StudyError::io(dir, e))?;
+    let path = dir.join(LOCK);
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(|e| StudyError::io(&path, e))?;
+    match file.try_lock() {
+        Ok(()) => Ok(FolderLock { _file: file }),
+        Err(std::fs::TryLockError::WouldBlock) => Err(StudyError::Other(format!(
+            "{} is being written by another spacearm (monte-carlo or merge; its lock {LOCK} is held): wait for it to end, or choose another --out",
+            dir.display()
+        ))),
+        Err(std::fs::TryLockError::Error(e)) => Err(StudyError::io(&path, format!("cannot lock: {e}"))),
+    }
+}
 
 impl Columns {
     /// Splits a `runs.csv` header back into parameter and metric columns.
@@ -43,9 +74,11 @@ impl Columns {
     }
 }
 
-/// A folder ready to take rows.
+/// A folder ready to take rows, locked against a second writer.
 #[derive(Debug)]
 pub struct Prepared {
+    /// Held until the study ends.
+    pub lock: FolderLock,
     /// Appends to `runs.csv`.
     pub writer: RowWriter,
     /// Runs already in `runs.csv` (resumed).
@@ -57,9 +90,18 @@ pub struct Prepared {
 /// Reads a folder's `study.json`.
 pub fn read_meta(dir: &Path) -> Result<StudyMeta, StudyError> {
     let path = dir.join(STUDY);
+    let file = path.display().to_string();
     let text = std::fs::read_to_string(&path)
-        .map_err(|e| StudyError::io(&path, format!("cannot read: {e} (is this a study's output folder?)")))?;
-    serde_json::from_str(&text).map_err(|e| StudyError::invalid(&path.display().to_string(), "", e.to_string()))
+        .map_err(|e| StudyError::unreadable(&file, format!("cannot read: {e} (is this a study's output folder?)")))?;
+    let meta: StudyMeta = serde_json::from_str(&text).map_err(|e| StudyError::invalid(&file, "", e.to_string()))?;
+    if meta.runs > MAX_RUNS {
+        return Err(StudyError::invalid(
+            &file,
+            "runs",
+            format!("{} is more than {MAX_RUNS}", meta.runs),
+        ));
+    }
+    Ok(meta)
 }
 
 fn write_meta(dir: &Path, meta: &StudyMeta) -> Result<(), StudyError> {
@@ -69,9 +111,16 @@ fn write_meta(dir: &Path, meta: &StudyMeta) -> Result<(), StudyError> {
 }
 
 /// A new study in `dir`: its `study.json` and an empty `runs.csv`.
-fn fresh(dir: &Path, meta: &StudyMeta, runs: &Path, columns: &Columns) -> Result<Prepared, StudyError> {
+fn fresh(
+    dir: &Path,
+    meta: &StudyMeta,
+    runs: &Path,
+    columns: &Columns,
+    lock: FolderLock,
+) -> Result<Prepared, StudyError> {
     write_meta(dir, meta)?;
     Ok(Prepared {
+        lock,
         writer: RowWriter::open(runs, columns, 0)?,
         done: BTreeSet::new(),
         dropped_cut_line: false,
@@ -83,7 +132,13 @@ fn fresh(dir: &Path, meta: &StudyMeta, runs: &Path, columns: &Columns) -> Result
 /// kept and their runs are not done again; a line cut by a kill is dropped.
 /// Without `resume`, a folder that has rows is refused.
 pub fn prepare(dir: &Path, meta: &StudyMeta, resume: bool) -> Result<Prepared, StudyError> {
-    std::fs::create_dir_all(dir).map_err(|e| StudyError::io(dir, e))?;
+    if meta.runs > MAX_RUNS {
+        return Err(StudyError::Other(format!(
+            "--runs: {} is more than the {MAX_RUNS} runs a study may have; split the campaign into studies of other seeds",
+            meta.runs
+        )));
+    }
+    let lock = lock(dir)?;
     let columns = Columns::from_header(&meta.columns).map_err(StudyError::Other)?;
     let runs = dir.join(RUNS);
     let has_study = dir.join(STUDY).exists();
@@ -98,7 +153,7 @@ pub fn prepare(dir: &Path, meta: &StudyMeta, resume: bool) -> Result<Prepared, S
         _ => None,
     };
     let Some((old_meta, table)) = old else {
-        return fresh(dir, meta, &runs, &columns);
+        return fresh(dir, meta, &runs, &columns, lock);
     };
     let existing = table.as_ref().map_or(0, |t| t.rows.len());
     if !resume {
@@ -108,7 +163,7 @@ pub fn prepare(dir: &Path, meta: &StudyMeta, resume: bool) -> Result<Prepared, S
                 dir.display()
             )));
         }
-        return fresh(dir, meta, &runs, &columns);
+        return fresh(dir, meta, &runs, &columns, lock);
     }
     let refuse = |why: String| {
         StudyError::Other(format!(
@@ -140,6 +195,7 @@ pub fn prepare(dir: &Path, meta: &StudyMeta, resume: bool) -> Result<Prepared, S
     }
     let writer = RowWriter::open(&runs, &columns, table.complete_len)?;
     Ok(Prepared {
+        lock,
         writer,
         done,
         dropped_cut_line: table.truncated,
@@ -154,6 +210,22 @@ pub fn finish(dir: &Path) -> Result<(Summary, Vec<Row>), StudyError> {
     let runs = dir.join(RUNS);
     let table = read_runs(&runs, &columns)?;
     let mut rows = table.rows;
+    let planned: BTreeSet<usize> = meta.planned().into_iter().collect();
+    let mut seen = BTreeSet::new();
+    for row in &rows {
+        if !planned.contains(&row.run) || !seen.insert(row.run) {
+            return Err(StudyError::Other(format!(
+                "{}: run {} is {} (did another process write into the folder?); the summary is not written",
+                runs.display(),
+                row.run,
+                if planned.contains(&row.run) {
+                    "there twice"
+                } else {
+                    "not one of the study's runs"
+                }
+            )));
+        }
+    }
     write_sorted(&runs, &columns, &mut rows)?;
     let summary = Summary::new(&meta, &columns, &rows);
     let path = dir.join(SUMMARY);
@@ -184,8 +256,10 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_incomplete: bool) -> Result<Mer
     let mut meta = read_meta(first)?;
     let columns = Columns::from_header(&meta.columns).map_err(StudyError::Other)?;
     let mut rows: BTreeMap<usize, Row> = BTreeMap::new();
+    let _lock = lock(out)?;
     for dir in dirs {
         let m = read_meta(dir)?;
+        let planned: BTreeSet<usize> = m.planned().into_iter().collect();
         if let Some(why) = m.differs_from(&meta) {
             return Err(StudyError::Other(format!(
                 "{} holds another study than {} ({why})",
@@ -194,6 +268,15 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_incomplete: bool) -> Result<Mer
             )));
         }
         for row in read_runs(&dir.join(RUNS), &columns)?.rows {
+            if !planned.contains(&row.run) {
+                return Err(StudyError::Other(format!(
+                    "{}: run {} is not one of the runs of its study.json ({} runs{})",
+                    dir.join(RUNS).display(),
+                    row.run,
+                    m.runs,
+                    m.shard.map_or(String::new(), |s| format!(", shard {s}"))
+                )));
+            }
             match rows.get(&row.run) {
                 Some(r) if r.line() != row.line() => {
                     return Err(StudyError::Other(format!(

@@ -142,7 +142,8 @@ pub struct Study {
     pub parameters: Vec<Parameter>,
     /// Where each run's own seed (for sensor noise, ...) is written, if anywhere.
     pub seed_path: Option<DocPath>,
-    /// FNV-1a of the scenario and the study section (canonical YAML), hex.
+    /// FNV-1a of the scenario and the study section (canonical YAML) and
+    /// of the robot file's content, hex.
     pub digest: String,
 }
 
@@ -151,8 +152,8 @@ impl Study {
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, StudyError> {
         let path = path.as_ref();
         let file = path.display().to_string();
-        let text =
-            std::fs::read_to_string(path).map_err(|e| StudyError::io(path, format!("cannot read the file: {e}")))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| StudyError::unreadable(&file, format!("cannot read the file: {e}")))?;
         Self::from_text(&text, &file, path.parent().unwrap_or(Path::new(".")))
     }
 
@@ -181,10 +182,20 @@ impl Study {
             .seed_path
             .map(|p| DocPath::parse(&p).map_err(|e| check.err("study.seed_path", e)))
             .transpose()?;
+        // The robot file's bytes too: a study resumed or merged after the
+        // robot changed is another study. (Unreadable: the scenario check
+        // below says so.)
+        let robot = document
+            .value
+            .get("robot")
+            .and_then(serde_yaml::Value::as_str)
+            .and_then(|r| std::fs::read(document.dir.join(r)).ok())
+            .unwrap_or_default();
         let canonical = format!(
-            "{}\n---\n{}",
+            "{}\n---\n{}\n---\nrobot {:016x}",
             serde_yaml::to_string(&document.value).unwrap_or_default(),
-            serde_yaml::to_string(&section).unwrap_or_default()
+            serde_yaml::to_string(&section).unwrap_or_default(),
+            fnv1a(&robot)
         );
         let study = Study {
             document,
