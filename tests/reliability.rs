@@ -19,7 +19,15 @@ fn stderr(out: &Output) -> String {
 
 /// Exit 2 with one line of stderr containing `want`.
 fn refused(out: &Output, want: &str) {
-    let err = stderr(out);
+    let mut err = stderr(out);
+    if err.len() > 2000 {
+        // Keep a failing assertion readable.
+        err = format!(
+            "{}... ({} bytes of stderr)",
+            &err[..err.floor_char_boundary(2000)],
+            err.len()
+        );
+    }
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
     assert!(err.contains(want), "want '{want}' in: {err}");
@@ -214,4 +222,112 @@ fn unreadable_input_exits_2_everywhere() {
     );
     refused(&spacearm(&["check", "missing.yaml"], dir), "missing.yaml");
     refused(&spacearm(&["simulate", "missing.yaml"], dir), "missing.yaml");
+}
+
+#[test]
+fn numbers_that_cannot_be_computed_are_errors_not_null_or_inf() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let robot = workspace().join("robots/one_arm_6dof.yaml");
+    let out = spacearm(
+        &[
+            "dynamics",
+            robot.to_str().unwrap(),
+            "--q",
+            "0,0,0,0,0,0",
+            "--eta",
+            "1e200,0,0,0,0,0,1e200,0,0,0,0,0",
+        ],
+        dir,
+    );
+    refused(&out, "bias[0] is not finite at this state");
+    study_with_local_robot(dir, 0.01);
+    let base = std::fs::read_to_string(dir.join("base.yaml")).unwrap();
+    std::fs::write(
+        dir.join("far.yaml"),
+        base.replacen("initial:", "initial:\n  base_position: [1.0e300, 0.0, 0.0]", 1),
+    )
+    .unwrap();
+    refused(
+        &spacearm(&["simulate", "far.yaml"], dir),
+        "far.yaml: initial.base_position[0]: must be within +-1e9",
+    );
+    for (dist, want) in [
+        (
+            "{uniform: {min: -1.0e308, max: 1.0e308}}",
+            "the span max - min of [-1e308, 1e308] overflows",
+        ),
+        (
+            "{normal: {mean: 0, std: 1.0e308}}",
+            "1e308 is so large that draws around the mean 0.0 overflow",
+        ),
+    ] {
+        std::fs::write(
+            dir.join("wide.yaml"),
+            format!("extends: base.yaml\nname: wide\nduration: 0.01\nstudy:\n  parameters:\n    loads[0].tip.force[0]: {dist}\n"),
+        )
+        .unwrap();
+        refused(
+            &spacearm(&["monte-carlo", "wide.yaml", "--runs", "2", "--seed", "1"], dir),
+            want,
+        );
+    }
+}
+
+#[test]
+fn messages_stay_one_line_and_say_it_once() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    study_with_local_robot(dir, 0.01);
+    // A corrupted runs.csv header.
+    let args = ["monte-carlo", "study.yaml", "--runs", "3", "--seed", "1", "--out", "o"];
+    assert!(spacearm(&args, dir).status.success());
+    let runs = std::fs::read_to_string(dir.join("o/runs.csv")).unwrap();
+    let body = runs.split_once('\n').unwrap().1;
+    std::fs::write(dir.join("o/runs.csv"), format!("run,broken header\n{body}")).unwrap();
+    refused(
+        &spacearm(&[&args[..], &["--resume"]].concat(), dir),
+        "column 2 is 'broken header', the study's is 'loads[0].tip.force[0]'",
+    );
+    // An empty shard.
+    refused(
+        &spacearm(
+            &[
+                "monte-carlo",
+                "study.yaml",
+                "--runs",
+                "3",
+                "--seed",
+                "1",
+                "--shard",
+                "5/8",
+            ],
+            dir,
+        ),
+        "shard 5/8 of a study of 3 runs holds no run",
+    );
+    // A huge name is not echoed whole.
+    let robot = std::fs::read_to_string(dir.join("robot.yaml")).unwrap();
+    let long = "x".repeat(100_000);
+    std::fs::write(
+        dir.join("long.yaml"),
+        robot.replacen("name: two_arm_6dof", &format!("name: {long}-"), 1),
+    )
+    .unwrap();
+    let out = spacearm(&["check", "long.yaml"], dir);
+    refused(&out, "(100001 bytes)");
+    assert!(stderr(&out).len() < 300, "{}", stderr(&out));
+    // A run that stops says so once (here a singularity stop under a huge load).
+    std::fs::write(
+        dir.join("wild.yaml"),
+        "extends: base.yaml\nname: wild\nduration: 0.01\nstudy:\n  parameters:\n    loads[0].tip.force[0]: {fixed: 1.0e9}\n",
+    )
+    .unwrap();
+    let out = spacearm(
+        &["simulate", "wild.yaml", "--run", "0", "--seed", "1", "--out", "w"],
+        dir,
+    );
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert_eq!(err.matches("the run stopped").count(), 1, "{err}");
 }

@@ -94,6 +94,16 @@ fn too_deep(text: &str) -> Option<(usize, usize)> {
     None
 }
 
+/// `s` as echoed in a message: whole up to 60 characters, else its start
+/// and its length (a message stays one readable line whatever the input).
+pub fn shown(s: &str) -> String {
+    const MAX: usize = 60;
+    match s.char_indices().nth(MAX) {
+        None => s.to_string(),
+        Some((cut, _)) => format!("{}... ({} bytes)", &s[..cut], s.len()),
+    }
+}
+
 /// `:line:column`, `:line` or nothing, to follow a file name.
 pub(crate) fn location(line: &Option<usize>, column: &Option<usize>) -> String {
     match (line, column) {
@@ -127,6 +137,14 @@ mod tests {
         );
         let v: serde_yaml::Value = parse(&text).expect("valid");
         assert_eq!(v["c"][1]["d"][0].as_f64(), Some(3.0));
+    }
+
+    #[test]
+    fn long_echoes_are_cut() {
+        assert_eq!(shown("short"), "short");
+        let long = "é".repeat(1000);
+        let s = shown(&long);
+        assert!(s.starts_with(&"é".repeat(60)) && s.ends_with("... (2000 bytes)"), "{s}");
     }
 
     #[test]

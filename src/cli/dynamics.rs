@@ -69,8 +69,30 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let q = numbers("q", args.q, n)?;
     let eta = numbers("eta", args.eta, nv)?;
     let out = evaluate(dynamics.as_mut(), &q, &eta);
+    if let Some(field) = first_non_finite(&out, "") {
+        return Err(CliError::Input(format!(
+            "{field} is not finite at this state (its terms overflow f64): give smaller --q / --eta"
+        )));
+    }
     println!("{}", serde_json::to_string_pretty(&out).expect("JSON of numbers"));
     Ok(())
+}
+
+/// The path of the first number of `v` that JSON holds as `null` (a NaN or
+/// infinity), if any.
+fn first_non_finite(v: &Value, at: &str) -> Option<String> {
+    match v {
+        Value::Null => Some(at.to_string()),
+        Value::Array(items) => items
+            .iter()
+            .enumerate()
+            .find_map(|(i, x)| first_non_finite(x, &format!("{at}[{i}]"))),
+        Value::Object(map) => map.iter().find_map(|(k, x)| {
+            let path = if at.is_empty() { k.clone() } else { format!("{at}.{k}") };
+            first_non_finite(x, &path)
+        }),
+        _ => None,
+    }
 }
 
 /// The JSON document of SPEC section 6.

@@ -88,7 +88,7 @@ fn load(args: &Args) -> Result<(Scenario, Option<study::SampledParameters>), Cli
 struct Finished {
     recorder: Recorder,
     analytic: Option<AnalyticResponse>,
-    /// Why the run stopped before its end.
+    /// Why the run stopped before its end ("the run stopped: ...").
     stopped: Option<String>,
     capture: Option<CaptureReport>,
 }
@@ -128,7 +128,7 @@ fn simulate_plain(s: &Scenario, args: &Args, bar: &ProgressBar) -> Result<Finish
     Ok(Finished {
         recorder,
         analytic,
-        stopped: result.err().map(|e| e.to_string()),
+        stopped: result.err().map(|e| format!("the run stopped: {e}")),
         capture: None,
     })
 }
@@ -181,7 +181,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     print!("{text}");
     match finished.stopped {
         Some(e) => Err(CliError::Failure(format!(
-            "the run stopped: {e} (outputs until then are in {})",
+            "{e} (outputs until then are in {})",
             dir.display()
         ))),
         None => Ok(()),

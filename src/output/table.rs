@@ -79,8 +79,18 @@ impl Table {
         self.columns.first().map_or(0, Vec::len)
     }
 
-    /// Writes the table as CSV (header line, then one line per row; NaN as an empty field).
+    /// Writes the table as CSV (header line, then one line per row; NaN as
+    /// an empty field: a value that does not apply). An infinite value is
+    /// an error naming its column and row, and nothing is written.
     pub fn write_csv(&self, path: &Path) -> std::io::Result<()> {
+        for (name, col) in self.names.iter().zip(&self.columns) {
+            if let Some(r) = col.iter().position(|x| x.is_infinite()) {
+                return Err(std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    format!("column {name}, row {} is {} (the state overflowed)", r + 1, col[r]),
+                ));
+            }
+        }
         let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
         writeln!(out, "{}", self.names.join(","))?;
         let mut line = String::new();

@@ -14,6 +14,7 @@
 //! The first broken rule, in file order, is reported with the path of its
 //! field, e.g. `arms[1].links[0].inertia`.
 
+use crate::yaml_error::shown;
 use std::collections::HashMap;
 
 use nalgebra::Matrix3;
@@ -95,8 +96,9 @@ fn check_robot_name(name: &str) -> Result<(), String> {
             .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_');
     if !valid {
         return Err(format!(
-            "invalid robot name {name:?}: it must match [a-z0-9_]+ and start with a letter \
-             (it becomes a Rust module name)"
+            "invalid robot name {:?}: it must match [a-z0-9_]+ and start with a letter \
+             (it becomes a Rust module name)",
+            shown(name)
         ));
     }
     if RUST_KEYWORDS.contains(&name) {
@@ -112,14 +114,17 @@ fn check_identifier(name: &str) -> Result<(), String> {
     if valid {
         Ok(())
     } else {
-        Err(format!("invalid name {name:?}: it must match [A-Za-z0-9_]+"))
+        Err(format!("invalid name {:?}: it must match [A-Za-z0-9_]+", shown(name)))
     }
 }
 
 /// Records `name` at `path`; fails if it was already used.
 fn check_unique(seen: &mut HashMap<String, String>, name: &str, path: &str, what: &str) -> Result<(), String> {
     match seen.get(name) {
-        Some(first) => Err(format!("duplicate {what} name {name:?} (also used by {first})")),
+        Some(first) => Err(format!(
+            "duplicate {what} name {:?} (also used by {first})",
+            shown(name)
+        )),
         None => {
             seen.insert(name.to_string(), path.to_string());
             Ok(())

@@ -366,7 +366,10 @@ impl Check<'_> {
         {
             return Err(self.err(
                 "name",
-                format!("must match [a-z0-9_]+ (it names the output folder), got '{}'", raw.name),
+                format!(
+                    "must match [a-z0-9_]+ (it names the output folder), got '{}'",
+                    crate::yaml_error::shown(&raw.name)
+                ),
             ));
         }
         let robot_file = dir.join(&raw.robot);
@@ -434,9 +437,15 @@ impl Check<'_> {
         }
     }
 
+    /// A finite 3-vector (position, velocity, force, ...) within +-1e9: far
+    /// beyond, the tips' positions (r0 + R0 p) lose the millimetres the
+    /// contact and the impedance act on.
     fn vector(&self, field: &str, v: [f64; 3]) -> Result<Vector3<f64>, ScenarioError> {
         for (i, x) in v.iter().enumerate() {
-            self.finite(&format!("{field}[{i}]"), *x)?;
+            let at = format!("{field}[{i}]");
+            if self.finite(&at, *x)?.abs() > 1e9 {
+                return Err(self.err(at, format!("must be within +-1e9 (SI units), got {x:?}")));
+            }
         }
         Ok(Vector3::from(v))
     }

@@ -69,8 +69,10 @@ pub enum SimError {
     /// The controller refused (singularity, ...).
     #[error(transparent)]
     Control(#[from] ControlError),
-    /// M(q) lost positive definiteness.
-    #[error("t = {t} s: the mass matrix is not positive definite")]
+    /// M(q) lost positive definiteness (numerically: the state diverged).
+    #[error(
+        "t = {t} s: the state diverged: the mass matrix lost positive definiteness (a load, gain or initial rate too large for the step?)"
+    )]
     MassMatrix {
         /// Time, s.
         t: f64,
@@ -206,6 +208,9 @@ impl OdeSystem for Plant {
     type Error = SimError;
 
     fn rate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SimError> {
+        if !y.iter().all(|x| x.is_finite()) {
+            return Err(SimError::NonFinite { t });
+        }
         let layout = self.layout;
         let state = StateView::new(layout, y);
         let (q, eta) = (state.q(), state.eta());

@@ -138,6 +138,13 @@ pub fn prepare(dir: &Path, meta: &StudyMeta, resume: bool) -> Result<Prepared, S
             meta.runs
         )));
     }
+    if meta.planned().is_empty() {
+        let shard = meta.shard.map_or(String::new(), |s| format!("shard {s} of "));
+        return Err(StudyError::Other(format!(
+            "--shard: {shard}a study of {} runs holds no run; use fewer shards",
+            meta.runs
+        )));
+    }
     let lock = lock(dir)?;
     let columns = Columns::from_header(&meta.columns).map_err(StudyError::Other)?;
     let runs = dir.join(RUNS);

@@ -466,8 +466,10 @@ impl Check<'_> {
     fn range(&self, field: &str, r: RawRange) -> Result<(f64, f64), StudyError> {
         let min = self.finite(&format!("{field}.min"), r.min)?;
         let max = self.finite(&format!("{field}.max"), r.max)?;
-        if min < max {
+        if min < max && (max - min).is_finite() {
             Ok((min, max))
+        } else if min < max {
+            Err(self.err(field, format!("the span max - min of [{min:?}, {max:?}] overflows")))
         } else {
             Err(self.err(
                 field,
@@ -481,6 +483,12 @@ impl Check<'_> {
         let std = self.finite(&format!("{field}.std"), n.std)?;
         if std <= 0.0 {
             return Err(self.err(format!("{field}.std"), format!("must be > 0, got {std}")));
+        }
+        if !(mean.abs() + 40.0 * std).is_finite() {
+            return Err(self.err(
+                format!("{field}.std"),
+                format!("{std:?} is so large that draws around the mean {mean:?} overflow"),
+            ));
         }
         let min = n.min.map(|x| self.finite(&format!("{field}.min"), x)).transpose()?;
         let max = n.max.map(|x| self.finite(&format!("{field}.max"), x)).transpose()?;

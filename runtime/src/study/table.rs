@@ -10,6 +10,7 @@
 //! with one `write` call, which is what lets `--resume` drop a line cut by
 //! a kill.
 
+use crate::yaml_error::shown;
 use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::Path;
@@ -167,15 +168,24 @@ pub fn read_runs(path: &Path, columns: &Columns) -> Result<RunsFile, StudyError>
             .collect(),
     };
     if !header.is_empty() && header != columns.header() {
-        return Err(StudyError::invalid(
-            &file,
-            "",
-            format!(
-                "its columns are not this study's:\n  file:  {}\n  study: {}",
-                header.join(","),
-                columns.header().join(",")
-            ),
-        ));
+        return Err(StudyError::invalid(&file, "", {
+            let want = columns.header();
+            let at = header.iter().zip(&want).position(|(a, b)| a != b);
+            let found = |v: &[String], i: usize| v.get(i).map_or("nothing".to_string(), |c| format!("'{}'", shown(c)));
+            match at {
+                Some(i) => format!(
+                    "its columns are not this study's: column {} is {}, the study's is {}",
+                    i + 1,
+                    found(&header, i),
+                    found(&want, i)
+                ),
+                None => format!(
+                    "its columns are not this study's: it has {} columns, the study {}",
+                    header.len(),
+                    want.len()
+                ),
+            }
+        }));
     }
     let mut rows = Vec::new();
     for (i, record) in records.enumerate() {

@@ -201,12 +201,15 @@ fn a_killed_study_resumes_without_losing_or_repeating_rows() {
             .to_string()
             .contains("shard 0/2, not the whole study")
     );
+    // Each "killed" run releases the folder's lock as a killed process does.
     let resumed = run(&dir, &m, 2, true, Some(10));
     assert_eq!(resumed.done.len(), 25);
     assert!(resumed.dropped_cut_line);
+    drop(resumed);
     let resumed = run(&dir, &m, 1, true, None);
     assert_eq!(resumed.done.len(), 35);
     assert!(!resumed.dropped_cut_line);
+    drop(resumed);
     output::finish(&dir).unwrap();
     assert_eq!(read(&reference, RUNS), read(&dir, RUNS));
     assert_eq!(read(&reference, SUMMARY), read(&dir, SUMMARY));
