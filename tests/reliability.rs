@@ -331,3 +331,70 @@ fn messages_stay_one_line_and_say_it_once() {
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert_eq!(err.matches("the run stopped").count(), 1, "{err}");
 }
+
+#[test]
+fn a_run_past_its_limits_is_a_failed_row_and_the_study_goes_on() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    study_with_local_robot(dir, 1.0);
+    let text = std::fs::read_to_string(dir.join("study.yaml")).unwrap();
+    std::fs::write(
+        dir.join("limited.yaml"),
+        text.replace("study:\n", "study:\n  limits: {steps: 5}\n"),
+    )
+    .unwrap();
+    let out = spacearm(
+        &[
+            "monte-carlo",
+            "limited.yaml",
+            "--runs",
+            "3",
+            "--seed",
+            "1",
+            "--out",
+            "s",
+        ],
+        dir,
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let runs = std::fs::read_to_string(dir.join("s/runs.csv")).unwrap();
+    assert_eq!(
+        runs.matches("timeout: t = 0.005 s: the run passed its limit of 5 steps")
+            .count(),
+        3,
+        "{runs}"
+    );
+    // The command line overrides the file: a wall-time limit far below a run's length.
+    let out = spacearm(
+        &[
+            "monte-carlo",
+            "study.yaml",
+            "--runs",
+            "2",
+            "--seed",
+            "1",
+            "--run-timeout",
+            "1e-6",
+            "--out",
+            "w",
+        ],
+        dir,
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let runs = std::fs::read_to_string(dir.join("w/runs.csv")).unwrap();
+    assert_eq!(runs.matches("s of wall time").count(), 2, "{runs}");
+    let out = spacearm(
+        &[
+            "monte-carlo",
+            "study.yaml",
+            "--runs",
+            "2",
+            "--seed",
+            "1",
+            "--max-steps",
+            "0",
+        ],
+        dir,
+    );
+    assert_eq!(out.status.code(), Some(2));
+}

@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
 use spacearm_runtime::RobotDescription;
+use spacearm_runtime::sim::Watchdog;
 use spacearm_runtime::study::output::{self, RUNS, STUDY, SUMMARY};
 use spacearm_runtime::study::scenario_runner::ScenarioRunner;
 use spacearm_runtime::study::{self, Columns, Row, RunCapture, Shard, Study, StudyError, StudyMeta, Summary};
@@ -43,6 +44,19 @@ pub struct Args {
     /// Continue the study already in the output folder: keep its rows, run the missing ones.
     #[arg(long)]
     resume: bool,
+    /// Wall-time limit of one run, s (overrides `study.limits.wall_s`); a run past it is a failed row with the reason "timeout".
+    #[arg(long, value_name = "SECONDS", value_parser = positive_seconds)]
+    run_timeout: Option<f64>,
+    /// Step limit of one run (overrides `study.limits.steps`); reproducible, unlike the wall-time limit.
+    #[arg(long, value_name = "STEPS", value_parser = clap::value_parser!(u64).range(1..))]
+    max_steps: Option<u64>,
+}
+
+fn positive_seconds(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(x) if x > 0.0 && x.is_finite() => Ok(x),
+        _ => Err(format!("'{s}' is not a positive number of seconds")),
+    }
 }
 
 /// Errors of the study machinery: bad input or a failure.
@@ -59,9 +73,16 @@ pub(super) fn study_error(e: StudyError) -> CliError {
 /// every study runs its scenario on the simulator of `spacearm simulate`
 /// ([`ScenarioRunner`]: success is reaching the end; capture metrics stay
 /// empty). The capture runner goes here, chosen by the scenario's kind.
-fn runner<'a>(study: &'a Study, backend: Backend) -> Result<Box<dyn RunCapture + 'a>, CliError> {
+fn runner<'a>(study: &'a Study, args: &Args) -> Result<Box<dyn RunCapture + 'a>, CliError> {
+    let backend = args.backend;
     let dynamics = move |d: &RobotDescription| backend::dynamics(d, backend).map_err(|e| e.to_string());
-    let runner = ScenarioRunner::new(study, Box::new(dynamics)).map_err(study_error)?;
+    let watchdog = Watchdog {
+        wall_s: args.run_timeout.or(study.watchdog.wall_s),
+        steps: args.max_steps.map(|n| n as usize).or(study.watchdog.steps),
+    };
+    let runner = ScenarioRunner::new(study, Box::new(dynamics))
+        .map_err(study_error)?
+        .with_watchdog(watchdog);
     Ok(Box::new(runner))
 }
 
@@ -101,7 +122,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
     let study = Study::from_file(&args.scenario).map_err(study_error)?;
-    let runner = runner(&study, args.backend)?;
+    let runner = runner(&study, &args)?;
     let columns = Columns {
         parameters: study.columns(),
         metrics: runner.metric_names(),

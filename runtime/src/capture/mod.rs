@@ -215,6 +215,11 @@ impl CaptureRun {
         })
     }
 
+    /// Limits the run to `watchdog`'s wall time and steps.
+    pub fn set_watchdog(&mut self, watchdog: crate::sim::Watchdog) {
+        self.sim.set_watchdog(watchdog);
+    }
+
     /// The simulation (its layout sizes a recorder).
     pub fn simulation(&self) -> &Simulation {
         &self.sim
@@ -246,7 +251,7 @@ pub struct CaptureOutcome {
 }
 
 impl CaptureOutcome {
-    fn failed(reason: String) -> Self {
+    pub(crate) fn failed(reason: String) -> Self {
         CaptureOutcome {
             success: false,
             reason: Some(reason),

@@ -83,6 +83,39 @@ pub enum SimError {
         /// Time, s.
         t: f64,
     },
+    /// The run passed a limit of its [`Watchdog`].
+    #[error("timeout: t = {t} s: the run passed its limit of {limit}")]
+    Timeout {
+        /// Time, s.
+        t: f64,
+        /// The limit, e.g. "60 s of wall time".
+        limit: String,
+    },
+}
+
+/// Limits of one run: wall time and integrator steps (none by default).
+/// The step limit is reproducible; the wall-time limit depends on the
+/// machine and its load.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Watchdog {
+    /// Wall time, s.
+    pub wall_s: Option<f64>,
+    /// Integrator steps.
+    pub steps: Option<usize>,
+}
+
+impl Watchdog {
+    /// Steps between two looks at the clock.
+    const CLOCK_EVERY: usize = 256;
+
+    /// The first limit `k` steps after `start` passed, if any.
+    fn passed(&self, k: usize, start: std::time::Instant) -> Option<String> {
+        if let Some(n) = self.steps.filter(|&n| k >= n) {
+            return Some(format!("{n} steps"));
+        }
+        let wall = self.wall_s.filter(|_| k.is_multiple_of(Self::CLOCK_EVERY))?;
+        (start.elapsed().as_secs_f64() > wall).then(|| format!("{wall} s of wall time"))
+    }
 }
 
 /// The robot, its controller and its environment as one ODE system.
@@ -248,6 +281,8 @@ pub struct Simulation {
     rate: ControlRate,
     /// Steps done.
     k: usize,
+    /// Limits of `run`.
+    watchdog: Watchdog,
     deviations: Vec<TipDeviation>,
 }
 
@@ -322,6 +357,7 @@ impl Simulation {
             timing,
             rate,
             k: 0,
+            watchdog: Watchdog::default(),
             deviations,
         })
     }
@@ -344,6 +380,11 @@ impl Simulation {
     /// The robot at the last evaluation (the initial state before the run).
     pub fn snapshot(&self) -> &Snapshot {
         &self.plant.snapshot
+    }
+
+    /// Limits [`run`](Self::run) to `watchdog`'s wall time and steps.
+    pub fn set_watchdog(&mut self, watchdog: Watchdog) {
+        self.watchdog = watchdog;
     }
 
     /// The tips' impedance references.
@@ -380,7 +421,11 @@ impl Simulation {
 
     /// Runs every remaining step, logging every `decimation` steps and at the end.
     pub fn run(&mut self, sink: &mut dyn Sink) -> Result<(), SimError> {
+        let start = std::time::Instant::now();
         while self.k < self.timing.steps {
+            if let Some(limit) = self.watchdog.passed(self.k, start) {
+                return Err(SimError::Timeout { t: self.time(), limit });
+            }
             self.step(sink)?;
         }
         self.evaluate_first_stage()?;

@@ -16,11 +16,12 @@ use super::StudyError;
 use super::outcome::{RunCapture, RunOutcome};
 use super::sampling::SampledParameters;
 use super::spec::Study;
+use crate::capture::{CaptureOutcome, CaptureRun};
 use crate::description::RobotDescription;
 use crate::dynamics::Dynamics;
 use crate::dynamics::momentum::Momentum;
 use crate::scenario::Scenario;
-use crate::sim::{Sample, Sink};
+use crate::sim::{Sample, Sink, Watchdog};
 
 /// Builds the dynamics of a robot on the chosen backend.
 pub type DynamicsFactory = dyn Fn(&RobotDescription) -> Result<Box<dyn Dynamics>, String> + Send + Sync;
@@ -29,6 +30,8 @@ pub type DynamicsFactory = dyn Fn(&RobotDescription) -> Result<Box<dyn Dynamics>
 pub struct ScenarioRunner<'a> {
     study: &'a Study,
     dynamics: Box<DynamicsFactory>,
+    /// Limits of every run: the study's, or overridden.
+    watchdog: Watchdog,
 }
 
 impl<'a> ScenarioRunner<'a> {
@@ -40,7 +43,11 @@ impl<'a> ScenarioRunner<'a> {
         let scenario =
             Scenario::from_yaml(&doc.text, &doc.file, &doc.dir).map_err(|e| StudyError::Other(e.to_string()))?;
         dynamics(&scenario.robot).map_err(|e| StudyError::Other(format!("{}: {e}", doc.file)))?;
-        let runner = ScenarioRunner { study, dynamics };
+        let runner = ScenarioRunner {
+            study,
+            dynamics,
+            watchdog: study.watchdog,
+        };
         let params = study.sample(0, 0);
         runner.scenario(&params).map_err(|e| {
             StudyError::Other(format!(
@@ -49,6 +56,12 @@ impl<'a> ScenarioRunner<'a> {
             ))
         })?;
         Ok(runner)
+    }
+
+    /// Replaces the study's run limits (a command-line override).
+    pub fn with_watchdog(mut self, watchdog: Watchdog) -> Self {
+        self.watchdog = watchdog;
+        self
     }
 
     /// The scenario of one run.
@@ -70,12 +83,20 @@ impl RunCapture for ScenarioRunner<'_> {
             Err(e) => return RunOutcome::failure(format!("backend: {e}"), Vec::new()),
         };
         if scenario.capture.is_some() {
-            return capture_outcome(crate::capture::run_capture(&scenario, dynamics, &[]));
+            let outcome = match CaptureRun::new(&scenario, dynamics) {
+                Ok(mut run) => {
+                    run.set_watchdog(self.watchdog);
+                    run.run(&mut ()).into()
+                }
+                Err(e) => CaptureOutcome::failed(format!("set-up: {e}")),
+            };
+            return capture_outcome(outcome);
         }
         let mut sim = match scenario.simulation(dynamics) {
             Ok(s) => s,
             Err(e) => return RunOutcome::failure(format!("set-up: {e}"), Vec::new()),
         };
+        sim.set_watchdog(self.watchdog);
         let mut probe = BaseMetrics::default();
         let result = sim.run(&mut probe);
         let metrics = probe.metrics();

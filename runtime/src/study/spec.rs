@@ -4,6 +4,8 @@
 //! study:
 //!   description: ...                       # optional
 //!   seed_path: sensors.noise_seed          # optional: where each run's own seed goes
+//!   limits: {wall_s: 60, steps: 100000}    # optional watchdog of every run (monte-carlo
+//!                                          # --run-timeout / --max-steps override it)
 //!   parameters:                            # path in the scenario -> distribution
 //!     target.spin_rate_deg_s: {uniform: {min: 1.0, max: 10.0}}
 //!     target.spin_axis: {cone: {axis: [0, 0, 1], max_angle_deg: 20}}
@@ -28,6 +30,11 @@
 //! inertia matrix, a list of gains) or `add` (the draw is added to every
 //! number under the field).
 //!
+//! A run past a limit of `limits` becomes a failed row with the reason
+//! `timeout: ...` and the study goes on. The step limit is reproducible;
+//! the wall-time limit depends on the machine, so a study that hits it may
+//! not give the same rows twice.
+//!
 //! Columns of `runs.csv`: a `set` parameter is one column named by its path;
 //! `scale` and `add` ones are `path:scale` and `path:add` (the draw: a
 //! factor or an offset); a cone is `path:angle_deg` (its angle from the
@@ -43,6 +50,7 @@ use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use super::StudyError;
 use super::document::{DocPath, ScenarioDocument};
 use super::sampling::{SampledParameters, fnv1a};
+use crate::sim::Watchdog;
 
 /// How a draw changes its scenario field.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -142,6 +150,9 @@ pub struct Study {
     pub parameters: Vec<Parameter>,
     /// Where each run's own seed (for sensor noise, ...) is written, if anywhere.
     pub seed_path: Option<DocPath>,
+    /// Limits of every run (`study.limits`): a run past one is a failed row
+    /// with the reason "timeout: ...".
+    pub watchdog: Watchdog,
     /// FNV-1a of the scenario and the study section (canonical YAML) and
     /// of the robot file's content, hex.
     pub digest: String,
@@ -182,6 +193,16 @@ impl Study {
             .seed_path
             .map(|p| DocPath::parse(&p).map_err(|e| check.err("study.seed_path", e)))
             .transpose()?;
+        let watchdog = match raw.limits {
+            None => Watchdog::default(),
+            Some(l) => Watchdog {
+                wall_s: l.wall_s.map(|w| check.positive("study.limits.wall_s", w)).transpose()?,
+                steps: match l.steps {
+                    Some(0) => return Err(check.err("study.limits.steps", "must be >= 1")),
+                    s => s,
+                },
+            },
+        };
         // The robot file's bytes too: a study resumed or merged after the
         // robot changed is another study. (Unreadable: the scenario check
         // below says so.)
@@ -202,6 +223,7 @@ impl Study {
             description: raw.description,
             parameters,
             seed_path,
+            watchdog,
             digest: format!("{:016x}", fnv1a(canonical.as_bytes())),
         };
         study.check_paths()?;
@@ -247,7 +269,7 @@ struct Doc {
 #[derive(Deserialize)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a study: a mapping with `parameters` and optional `description`, `seed_path`"
+    expecting = "a study: a mapping with `parameters` and optional `description`, `seed_path`, `limits`"
 )]
 struct RawStudy {
     #[serde(default)]
@@ -255,6 +277,18 @@ struct RawStudy {
     parameters: RawParameters,
     #[serde(default)]
     seed_path: Option<String>,
+    #[serde(default)]
+    limits: Option<RawLimits>,
+}
+
+/// `limits: {wall_s, steps}` of every run.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, expecting = "run limits: {wall_s, steps}, both optional")]
+struct RawLimits {
+    #[serde(default)]
+    wall_s: Option<f64>,
+    #[serde(default)]
+    steps: Option<usize>,
 }
 
 /// `path: distribution` pairs, in the file's order.
@@ -384,6 +418,14 @@ struct Check<'a> {
 }
 
 impl Check<'_> {
+    fn positive(&self, field: &str, x: f64) -> Result<f64, StudyError> {
+        if x > 0.0 && x.is_finite() {
+            Ok(x)
+        } else {
+            Err(self.err(field, format!("must be a positive number, got {x:?}")))
+        }
+    }
+
     fn err(&self, field: impl Into<String>, message: impl Into<String>) -> StudyError {
         StudyError::invalid(self.file, field, message)
     }
