@@ -64,5 +64,8 @@ fn every_parameter_of_the_capture_study_changes_the_run() {
             unchanged.push(p.name.clone());
         }
     }
-    assert!(unchanged.is_empty(), "parameters that change none of {BASES} runs: {unchanged:?}");
+    assert!(
+        unchanged.is_empty(),
+        "parameters that change none of {BASES} runs: {unchanged:?}"
+    );
 }

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use serde_json::{Value, json};
 use spacearm_runtime::nalgebra::{DMatrix, DVector};
-use spacearm_runtime::{Dynamics, TipJacobian};
+use spacearm_runtime::{Dynamics, RobotDescription, TipJacobian};
 
 use super::{CliError, load_robot};
 use crate::backend::{self, Backend};
@@ -64,18 +64,30 @@ fn rows(m: &DMatrix<f64>) -> Value {
 
 pub fn run(args: Args) -> Result<(), CliError> {
     let desc = load_robot(&args.robot)?;
-    let mut dynamics = backend::dynamics(&desc, args.backend).map_err(|e| CliError::Input(e.to_string()))?;
-    let (n, nv) = (desc.dof(), desc.dof() + 6);
-    let q = numbers("q", args.q, n)?;
-    let eta = numbers("eta", args.eta, nv)?;
-    let out = evaluate(dynamics.as_mut(), &q, &eta);
-    if let Some(field) = first_non_finite(&out, "") {
-        return Err(CliError::Input(format!(
-            "{field} is not finite at this state (its terms overflow f64): give smaller --q / --eta"
-        )));
-    }
+    let out = json_at(&desc, args.backend, args.q, args.eta)?;
     println!("{}", serde_json::to_string_pretty(&out).expect("JSON of numbers"));
     Ok(())
+}
+
+/// The JSON of `spacearm dynamics` for `desc` at the state given as
+/// command-line values (`None`: zeros); bad values are input errors.
+pub fn json_at(
+    desc: &RobotDescription,
+    backend: Backend,
+    q: Option<Vec<String>>,
+    eta: Option<Vec<String>>,
+) -> Result<Value, CliError> {
+    let mut dynamics = backend::dynamics(desc, backend).map_err(|e| CliError::Input(e.to_string()))?;
+    let (n, nv) = (desc.dof(), desc.dof() + 6);
+    let q = numbers("q", q, n)?;
+    let eta = numbers("eta", eta, nv)?;
+    let out = evaluate(dynamics.as_mut(), &q, &eta);
+    match first_non_finite(&out, "") {
+        Some(field) => Err(CliError::Input(format!(
+            "{field} is not finite at this state (its terms overflow f64): give smaller --q / --eta"
+        ))),
+        None => Ok(out),
+    }
 }
 
 /// The path of the first number of `v` that JSON holds as `null` (a NaN or

@@ -13,6 +13,8 @@ mod urdf;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+pub use dynamics::json_at;
+
 use clap::{Parser, Subcommand};
 use spacearm_runtime::RobotDescription;
 
