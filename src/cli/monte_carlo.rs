@@ -220,23 +220,27 @@ fn pct(x: f64) -> String {
 pub(super) fn report(s: &Summary, dir: &Path, files: &[PathBuf]) -> String {
     let mut out = String::new();
     let [lo, hi] = s.success_rate_wilson_95;
-    out += &format!(
-        "success: {}/{} = {} (95% Wilson interval {} - {}){}\n",
-        s.successes,
-        s.runs,
-        pct(s.success_rate),
-        pct(lo),
-        pct(hi),
-        if s.runs < s.runs_planned {
-            format!(
-                "; {} of {} planned runs missing",
-                s.runs_planned - s.runs,
-                s.runs_planned
-            )
-        } else {
-            String::new()
-        }
-    );
+    out += &if s.runs == 0 {
+        "success: no runs in this folder\n".to_string()
+    } else {
+        format!(
+            "success: {}/{} = {} (95% Wilson interval {} - {}){}\n",
+            s.successes,
+            s.runs,
+            pct(s.success_rate),
+            pct(lo),
+            pct(hi),
+            if s.runs < s.runs_planned {
+                format!(
+                    "; {} of {} planned runs missing",
+                    s.runs_planned - s.runs,
+                    s.runs_planned
+                )
+            } else {
+                String::new()
+            }
+        )
+    };
     for f in s.failures.iter().take(5) {
         out += &format!("  failed {:>5} x {}\n", f.count, f.reason);
     }

@@ -95,9 +95,13 @@ pub fn draw(path: &Path, title: &str, columns: usize, panels: &[Panel]) -> Resul
     root.present().map_err(|e| fail(&e))
 }
 
+/// Values beyond this magnitude are left out of the axis ranges: a span
+/// that overflows f64 sends plotters' tick computation into an endless loop.
+const PLOTTABLE: f64 = 1e300;
+
 /// The x and y ranges of a panel, padded so flat curves still show.
 fn ranges(panel: &Panel) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
-    let finite = |v: &[f64]| v.iter().copied().filter(|x| x.is_finite()).collect::<Vec<_>>();
+    let finite = |v: &[f64]| v.iter().copied().filter(|x| x.abs() <= PLOTTABLE).collect::<Vec<_>>();
     let xs: Vec<f64> = panel.series.iter().flat_map(|s| finite(&s.x)).collect();
     let ys: Vec<f64> = panel.series.iter().flat_map(|s| finite(&s.y)).collect();
     let span = |v: &[f64]| {
@@ -218,6 +222,26 @@ mod tests {
         };
         draw(&path, "Title", 2, &[panel.clone(), panel]).unwrap();
         assert!(std::fs::metadata(&path).unwrap().len() > 10_000);
+    }
+
+    /// Values that span more than f64 can hold are drawn without hanging.
+    #[test]
+    fn extreme_values_do_not_hang_the_axes() {
+        let dir = tempfile::tempdir().unwrap();
+        let panel = Panel {
+            title: "extremes".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            series: vec![Series {
+                name: "s".into(),
+                x: vec![-f64::MAX, 0.0, 1.0, f64::MAX, f64::INFINITY],
+                y: vec![f64::MAX, -f64::MAX, 1e300, -1e300, f64::NAN],
+                line: Line::Solid,
+            }],
+        };
+        let (xr, yr) = ranges(&panel);
+        assert!((xr.end - xr.start).is_finite() && (yr.end - yr.start).is_finite());
+        draw(&dir.path().join("e.png"), "extremes", 1, &[panel]).unwrap();
     }
 
     #[test]
