@@ -398,3 +398,33 @@ fn a_run_past_its_limits_is_a_failed_row_and_the_study_goes_on() {
     );
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn errors_in_a_study_that_extends_point_at_the_line_the_user_wrote() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    study_with_local_robot(dir, 0.01);
+    let study = "extends: base.yaml\nname: typo_study\ncontroller:\n  impedance:\n    dampin: 3.0\nstudy:\n  parameters:\n    loads[0].tip.force[0]: {uniform: {min: -15, max: -5}}\n";
+    std::fs::write(dir.join("typo.yaml"), study).unwrap();
+    refused(
+        &spacearm(&["monte-carlo", "typo.yaml", "--runs", "2", "--seed", "1"], dir),
+        "typo.yaml:5:5: controller.impedance: unknown field `dampin`",
+    );
+    refused(
+        &spacearm(&["simulate", "typo.yaml", "--run", "0", "--seed", "1"], dir),
+        "typo.yaml:5:5: controller.impedance: unknown field `dampin`",
+    );
+    // A key of the extended file is found there.
+    let base = std::fs::read_to_string(dir.join("base.yaml")).unwrap();
+    let line = base.lines().position(|l| l.starts_with("duration:")).unwrap() + 1;
+    std::fs::write(
+        dir.join("base.yaml"),
+        base.replacen("duration:", "duration: abc\n_was:", 1),
+    )
+    .unwrap();
+    std::fs::write(dir.join("plain.yaml"), "extends: base.yaml\nname: plain\nstudy:\n  parameters:\n    loads[0].tip.force[0]: {uniform: {min: -15, max: -5}}\n").unwrap();
+    refused(
+        &spacearm(&["monte-carlo", "plain.yaml", "--runs", "2", "--seed", "1"], dir),
+        &format!("base.yaml:{line}:1: duration: invalid type"),
+    );
+}

@@ -80,7 +80,7 @@ fn load(args: &Args) -> Result<(Scenario, Option<study::SampledParameters>), Cli
         return Ok((Scenario::from_file(&args.scenario).map_err(|e| input(&e))?, None));
     };
     let replay = study::replay(&args.scenario, seed, run).map_err(|e| input(&e))?;
-    let scenario = Scenario::from_yaml(&replay.text, &replay.file, &replay.dir).map_err(|e| input(&e))?;
+    let scenario = replay.document.parse_scenario(&replay.text).map_err(|e| input(&e))?;
     Ok((scenario, Some(replay.parameters)))
 }
 

@@ -17,6 +17,7 @@ use serde_yaml::{Mapping, Value};
 
 use super::StudyError;
 use super::sampling::SampledParameters;
+use crate::scenario::{Scenario, ScenarioError};
 
 /// How deep `extends` chains may go (a guard against cycles).
 const MAX_EXTENDS: usize = 8;
@@ -200,6 +201,9 @@ pub struct ScenarioDocument {
     /// The tree as YAML text; without `extends`, the file itself with the
     /// `study:` block blanked (same line numbers).
     pub text: String,
+    /// With `extends`: (file, text) of the study file and of each file it
+    /// extends, in that order, to point errors at the lines users wrote.
+    pub sources: Vec<(String, String)>,
 }
 
 impl ScenarioDocument {
@@ -220,6 +224,7 @@ impl ScenarioDocument {
             .ok_or_else(|| StudyError::invalid(&file, "", "a scenario must be a mapping"))?;
         let study = map.remove("study");
         let dir = dir.to_path_buf();
+        let mut sources = Vec::new();
         let (value, dir, text) = match map.remove("extends") {
             None => {
                 let stripped = blank_top_level_key(text, "study");
@@ -235,12 +240,62 @@ impl ScenarioDocument {
                 (value, dir, text)
             }
             Some(base) => {
-                let (merged, dir) = extend(&file, &dir, base, value, 1)?;
+                sources.push((file.clone(), text.to_string()));
+                let (merged, dir) = extend(&file, &dir, base, value, 1, &mut sources)?;
                 let text = to_text(&merged, &file)?;
                 (merged, dir, text)
             }
         };
-        Ok((ScenarioDocument { file, dir, value, text }, study))
+        Ok((
+            ScenarioDocument {
+                file,
+                dir,
+                value,
+                text,
+                sources,
+            },
+            study,
+        ))
+    }
+
+    /// Parses `text` (this document's scenario, perhaps with a run's
+    /// parameters) as a scenario. With `extends`, a YAML error's line in the
+    /// merged text is moved to the file and line that hold its key (the
+    /// study file first, then the files it extends).
+    pub fn parse_scenario(&self, text: &str) -> Result<Scenario, ScenarioError> {
+        Scenario::from_yaml(text, &self.file, &self.dir).map_err(|e| match e {
+            ScenarioError::Yaml {
+                message,
+                line: Some(line),
+                file,
+                column,
+            } if !self.sources.is_empty() => {
+                let path = path_at(text, line);
+                let found = self
+                    .sources
+                    .iter()
+                    .filter_map(|(f, t)| find_path(t, &path).map(|(depth, l, c)| (depth, f, l, c)))
+                    .fold(None, |best: Option<(usize, &String, usize, usize)>, x| match best {
+                        Some(b) if b.0 >= x.0 => Some(b),
+                        _ => Some(x),
+                    });
+                match found {
+                    Some((_, f, l, c)) => ScenarioError::Yaml {
+                        file: f.clone(),
+                        message,
+                        line: Some(l),
+                        column: Some(c),
+                    },
+                    None => ScenarioError::Yaml {
+                        file,
+                        message,
+                        line: None,
+                        column,
+                    },
+                }
+            }
+            other => other,
+        })
     }
 
     /// The scenario text with one run's sampled parameters applied.
@@ -269,7 +324,14 @@ fn to_text(value: &Value, file: &str) -> Result<String, StudyError> {
 }
 
 /// The scenario `base` (a path relative to `dir`) with `over` merged into it.
-fn extend(file: &str, dir: &Path, base: Value, over: Value, depth: usize) -> Result<(Value, PathBuf), StudyError> {
+fn extend(
+    file: &str,
+    dir: &Path,
+    base: Value,
+    over: Value,
+    depth: usize,
+    sources: &mut Vec<(String, String)>,
+) -> Result<(Value, PathBuf), StudyError> {
     let name = base
         .as_str()
         .ok_or_else(|| StudyError::invalid(file, "extends", "must be the path of a scenario file"))?;
@@ -285,6 +347,7 @@ fn extend(file: &str, dir: &Path, base: Value, over: Value, depth: usize) -> Res
     let text = std::fs::read_to_string(&path)
         .map_err(|e| StudyError::invalid(file, "extends", format!("cannot read {base_file}: {e}")))?;
     let mut value = parse_yaml(&text, &base_file)?;
+    sources.push((base_file.clone(), text.clone()));
     let map = value
         .as_mapping_mut()
         .ok_or_else(|| StudyError::invalid(&base_file, "", "a scenario must be a mapping"))?;
@@ -297,11 +360,70 @@ fn extend(file: &str, dir: &Path, base: Value, over: Value, depth: usize) -> Res
     }
     let base_dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
     let (mut value, base_dir) = match map.remove("extends") {
-        Some(next) => extend(&base_file, &base_dir, next, value, depth + 1)?,
+        Some(next) => extend(&base_file, &base_dir, next, value, depth + 1, sources)?,
         None => (value, base_dir),
     };
     merge(&mut value, over);
     Ok((value, base_dir))
+}
+
+/// The key of a block-YAML line and the column where it starts (a list
+/// item's `- ` counts as indentation), if the line holds one.
+fn line_key(line: &str) -> Option<(usize, &str)> {
+    let body = line.trim_start();
+    let mut indent = line.len() - body.len();
+    let mut body = body;
+    while let Some(rest) = body.strip_prefix("- ") {
+        indent += 2;
+        body = rest.trim_start();
+    }
+    if body.starts_with('#') {
+        return None;
+    }
+    let key = body.split_once(':')?.0.trim().trim_matches(|c| c == '"' || c == '\'');
+    (!key.is_empty() && !key.contains(['{', '[', ' '])).then_some((indent, key))
+}
+
+/// The key path of the entry at 1-based `line` of block-style YAML `text`.
+fn path_at(text: &str, line: usize) -> Vec<String> {
+    let lines: Vec<&str> = text.lines().take(line).collect();
+    let mut path = Vec::new();
+    let mut limit = usize::MAX;
+    for l in lines.iter().rev() {
+        if let Some((indent, key)) = line_key(l)
+            && indent < limit
+        {
+            path.push(key.to_string());
+            limit = indent;
+            if indent == 0 {
+                break;
+            }
+        }
+    }
+    path.reverse();
+    path
+}
+
+/// Where the deepest prefix of `path` is in `text`: (keys matched, 1-based
+/// line, 1-based column of the key).
+fn find_path(text: &str, path: &[String]) -> Option<(usize, usize, usize)> {
+    let mut stack: Vec<(usize, &str)> = Vec::new();
+    let mut best: Option<(usize, usize, usize)> = None;
+    for (n, l) in text.lines().enumerate() {
+        let Some((indent, key)) = line_key(l) else { continue };
+        while stack.last().is_some_and(|&(i, _)| i >= indent) {
+            stack.pop();
+        }
+        stack.push((indent, key));
+        let matched = stack.len();
+        if matched <= path.len()
+            && stack.iter().zip(path).all(|((_, k), p)| k == p)
+            && best.is_none_or(|b| matched > b.0)
+        {
+            best = Some((matched, n + 1, indent + 1));
+        }
+    }
+    best
 }
 
 /// Merges `over` into `base`: mappings key by key, anything else replaced.

@@ -51,10 +51,8 @@ pub use table::{Columns, Row};
 pub struct Replay {
     /// The run's scenario as YAML text (parameters applied, no `study`).
     pub text: String,
-    /// The study file, for errors.
-    pub file: String,
-    /// The folder the scenario's relative paths are resolved against.
-    pub dir: std::path::PathBuf,
+    /// The study's scenario document (for its file, folder and error locations).
+    pub document: ScenarioDocument,
     /// The sampled parameters.
     pub parameters: SampledParameters,
 }
@@ -68,8 +66,7 @@ pub fn replay(path: &Path, seed: u64, run: usize) -> Result<Replay, StudyError> 
         .map_err(|e| StudyError::invalid(&study.document.file, "study", e))?;
     Ok(Replay {
         text,
-        file: study.document.file.clone(),
-        dir: study.document.dir.clone(),
+        document: study.document,
         parameters,
     })
 }

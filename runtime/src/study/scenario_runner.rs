@@ -40,8 +40,9 @@ impl<'a> ScenarioRunner<'a> {
     /// parameters, parse and that the backend takes the robot.
     pub fn new(study: &'a Study, dynamics: Box<DynamicsFactory>) -> Result<Self, StudyError> {
         let doc = &study.document;
-        let scenario =
-            Scenario::from_yaml(&doc.text, &doc.file, &doc.dir).map_err(|e| StudyError::Other(e.to_string()))?;
+        let scenario = doc
+            .parse_scenario(&doc.text)
+            .map_err(|e| StudyError::Other(e.to_string()))?;
         dynamics(&scenario.robot).map_err(|e| StudyError::Other(format!("{}: {e}", doc.file)))?;
         let runner = ScenarioRunner {
             study,
@@ -66,9 +67,8 @@ impl<'a> ScenarioRunner<'a> {
 
     /// The scenario of one run.
     fn scenario(&self, params: &SampledParameters) -> Result<Scenario, String> {
-        let doc = &self.study.document;
         let text = self.study.scenario_text(params)?;
-        Scenario::from_yaml(&text, &doc.file, &doc.dir).map_err(|e| e.to_string())
+        self.study.document.parse_scenario(&text).map_err(|e| e.to_string())
     }
 }
 
