@@ -8,8 +8,11 @@
 //!   parameters that go most with success — ranked by the absolute
 //!   point-biserial correlation between the parameter and success (Pearson's
 //!   r with success as 0/1; `influence` in `summary.json`) — over bins of
-//!   equal counts (one bin per value for parameters with few values), with
-//!   the 95% Wilson interval of each bin. The correlation sees monotonic
+//!   equal counts, about ten runs each (one bin per value for parameters
+//!   with few values), with the 95% Wilson interval of each bin and the runs
+//!   themselves as dots at 100 (success) and 0 (failure); a positive
+//!   parameter spanning more than a decade (a log-uniform draw) is plotted
+//!   against its log10. The correlation sees monotonic
 //!   effects; the halves' rates in `summary.json` tell the same story in
 //!   plain numbers.
 
@@ -26,6 +29,11 @@ pub const HISTOGRAMS: &str = "histograms.png";
 pub const SUCCESS: &str = "success_vs_parameters.png";
 /// Most bins of a success-rate curve.
 const RATE_BINS: usize = 8;
+/// Runs per bin of a success-rate curve, about (fewer bins for few runs).
+const RUNS_PER_BIN: usize = 10;
+/// Positive parameters spanning more than this ratio are plotted against
+/// their logarithm (log-uniform draws).
+const LOG_PARAMETER_SPAN: f64 = 10.0;
 
 /// Draws the study's plots into `dir`; returns the files written.
 pub fn draw_study(
@@ -162,33 +170,44 @@ fn histogram(name: &str, i: usize, rows: &[Row]) -> Option<Panel> {
 }
 
 /// Groups of (value, success): one per value for few distinct values,
-/// else `RATE_BINS` groups of equal counts in value order.
+/// else groups of equal counts in value order, about `RUNS_PER_BIN` runs
+/// each (2 to `RATE_BINS` groups).
 fn bins(mut pairs: Vec<(f64, bool)>) -> Vec<Vec<(f64, bool)>> {
     pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut distinct: Vec<f64> = pairs.iter().map(|p| p.0).collect();
     distinct.dedup();
-    if distinct.len() <= RATE_BINS {
+    let groups = (pairs.len() / RUNS_PER_BIN).clamp(2, RATE_BINS);
+    if distinct.len() <= groups {
         return distinct
             .iter()
             .map(|v| pairs.iter().filter(|p| p.0 == *v).copied().collect())
             .collect();
     }
     let n = pairs.len();
-    (0..RATE_BINS)
-        .map(|b| pairs[b * n / RATE_BINS..(b + 1) * n / RATE_BINS].to_vec())
+    (0..groups)
+        .map(|b| pairs[b * n / groups..(b + 1) * n / groups].to_vec())
         .filter(|g| !g.is_empty())
         .collect()
 }
 
 fn success_rate(name: &str, i: usize, r: Option<f64>, rows: &[Row]) -> Option<Panel> {
-    let pairs: Vec<(f64, bool)> = rows
+    let mut pairs: Vec<(f64, bool)> = rows
         .iter()
         .filter(|row| row.parameters[i].is_finite())
         .map(|row| (row.parameters[i], row.success))
         .collect();
-    if pairs.is_empty() {
-        return None;
+    let lo = pairs.iter().map(|p| p.0).reduce(f64::min)?;
+    let hi = pairs.iter().map(|p| p.0).fold(lo, f64::max);
+    let log = lo > 0.0 && hi / lo > LOG_PARAMETER_SPAN;
+    if log {
+        pairs.iter_mut().for_each(|p| p.0 = p.0.log10());
     }
+    let runs = Series {
+        name: "runs (100: success, 0: failure)".into(),
+        x: pairs.iter().map(|p| p.0).collect(),
+        y: pairs.iter().map(|p| if p.1 { 100.0 } else { 0.0 }).collect(),
+        line: Line::Points,
+    };
     let (mut x, mut rate, mut low, mut high) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for g in bins(pairs) {
         let k = g.iter().filter(|p| p.1).count();
@@ -209,12 +228,17 @@ fn success_rate(name: &str, i: usize, r: Option<f64>, rows: &[Row]) -> Option<Pa
     });
     Some(Panel {
         title: format!("{name} ({r})"),
-        x_label: format!("{name} (bin mean)"),
+        x_label: if log {
+            format!("log10 {name} (bin mean)")
+        } else {
+            format!("{name} (bin mean)")
+        },
         y_label: "success rate (%)".into(),
         series: vec![
             series("success rate", rate, Line::Solid),
             series("Wilson 95% low", low, Line::Reference),
             series("Wilson 95% high", high, Line::Reference),
+            runs,
         ],
     })
 }
@@ -242,9 +266,32 @@ mod tests {
         let b = bins(many);
         assert_eq!(b.len(), RATE_BINS);
         assert!(b.iter().all(|g| g.len() == 10));
+        // 16 runs: two bins of 8, not eight of 2.
+        let sixteen: Vec<(f64, bool)> = (0..16).map(|k| (k as f64, k % 3 == 0)).collect();
+        assert_eq!(bins(sixteen).iter().map(Vec::len).collect::<Vec<_>>(), [8, 8]);
         assert!(b.windows(2).all(|w| w[0].last().unwrap().0 <= w[1][0].0));
         assert_eq!(unit("final_target_rate_deg_s"), "deg/s");
         assert_eq!(unit("peak_contact_torque_nm"), "N m");
         assert_eq!(unit("momentum_error"), "relative");
+    }
+
+    #[test]
+    fn log_uniform_parameters_are_plotted_against_their_logarithm() {
+        let rows: Vec<Row> = (0..40)
+            .map(|k| Row {
+                run: k,
+                parameters: vec![0.001 * 1.2f64.powi(k as i32), k as f64],
+                success: k % 2 == 0,
+                reason: String::new(),
+                metrics: vec![],
+            })
+            .collect();
+        let log = success_rate("noise", 0, Some(0.1), &rows).unwrap();
+        assert!(log.x_label.starts_with("log10 noise"), "{}", log.x_label);
+        let runs = log.series.last().unwrap();
+        assert_eq!(runs.x.len(), 40);
+        assert!((runs.x[0] - (-3.0)).abs() < 1e-12);
+        let linear = success_rate("count", 1, Some(0.1), &rows).unwrap();
+        assert!(linear.x_label.starts_with("count"), "{}", linear.x_label);
     }
 }

@@ -31,6 +31,8 @@ pub enum Line {
     Solid,
     /// Dashed black (reference curves such as the analytic response).
     Reference,
+    /// Unjoined dots, in the panel's next colour (individual runs).
+    Points,
 }
 
 /// One curve.
@@ -121,7 +123,7 @@ fn draw_panel<DB: DrawingBackend>(
     panel: &Panel,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let (xr, yr) = ranges(panel);
-    let span = yr.end - yr.start;
+    let (xspan, span) = (xr.end - xr.start, yr.end - yr.start);
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.title, (FAMILY, 22))
         .margin(12)
@@ -135,6 +137,7 @@ fn draw_panel<DB: DrawingBackend>(
         .label_style((FAMILY, 15))
         .axis_desc_style((FAMILY, 17))
         .light_line_style(RGBColor(235, 235, 235))
+        .x_label_formatter(&|x| short(*x, xspan))
         .y_label_formatter(&|y| short(*y, span))
         .draw()?;
     let mut next = 0;
@@ -158,6 +161,13 @@ fn draw_panel<DB: DrawingBackend>(
                 chart
                     .draw_series(DashedLineSeries::new(points, 7, 5, style))?
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 8, y)], style))
+            }
+            Line::Points => {
+                let color = COLORS[next % COLORS.len()].mix(0.6);
+                next += 1;
+                chart
+                    .draw_series(points.map(|p| Circle::new(p, 3, color.filled())))?
+                    .legend(move |(x, y)| Circle::new((x + 4, y), 3, color.filled()))
             }
         };
         anno.label(s.name.clone());
