@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
+use spacearm_codegen::DECLARATIONS;
 use spacearm_runtime::{Model, RobotDescription};
 
 fn robots_dir() -> PathBuf {
@@ -34,14 +35,21 @@ fn fail(message: &str) -> ! {
     std::process::exit(1)
 }
 
-/// The registry entry of one robot.
-fn entry(desc: &RobotDescription, yaml: &str, label: &str, code: &spacearm_codegen::RobotCode) -> TokenStream {
+/// The registry entry of one robot: one field per declared function.
+fn entry(desc: &RobotDescription, yaml: &str, label: &str) -> TokenStream {
     let m = Ident::new(&desc.name, Span::call_site());
     let arms = Model::new(desc).arms.len();
-    let dm = (0..arms).map(|a| Ident::new(&format!("mass_matrix_derivatives_{a}"), Span::call_site()));
-    let ops = code.ops.iter().map(|(name, o)| {
-        let counts = [o.adds, o.muls, o.divs, o.negs, o.sin_cos];
-        quote!((#name, [#(#counts),*]))
+    let fields = DECLARATIONS.iter().map(|d| {
+        let field = Ident::new(d.name, Span::call_site());
+        let functions = d
+            .function_names(arms)
+            .into_iter()
+            .map(|f| Ident::new(&f, Span::call_site()));
+        if d.per_arm {
+            quote!(#field: &[#(#m::#functions),*])
+        } else {
+            quote!(#field: #(#m::#functions)*)
+        }
     });
     let name = &desc.name;
     quote! {
@@ -49,19 +57,21 @@ fn entry(desc: &RobotDescription, yaml: &str, label: &str, code: &spacearm_codeg
             name: #name,
             source: #label,
             yaml: #yaml,
-            functions: Functions {
-                mass_matrix: #m::mass_matrix,
-                mass_matrix_derivatives: &[#(#m::#dm),*],
-                bias: #m::bias,
-                tip_jacobians: #m::tip_jacobians,
-                tip_poses: #m::tip_poses,
-                tip_bias_accelerations: #m::tip_bias_accelerations,
-                factor_mass_matrix: #m::factor_mass_matrix,
-                solve_mass_matrix: #m::solve_mass_matrix,
-                stage: #m::stage,
-            },
-            ops: &[#(#ops),*],
+            functions: Functions { #(#fields),* },
         }
+    }
+}
+
+/// The `Functions` table: one field per declared function, of its type.
+fn functions_table() -> TokenStream {
+    let fields = DECLARATIONS.iter().map(|d| {
+        let (field, ty, doc) = (Ident::new(d.name, Span::call_site()), d.field_type(), d.doc);
+        quote!(#[doc = #doc] pub #field: #ty)
+    });
+    quote! {
+        /// The generated functions of one robot, as `spacearm_codegen::DECLARATIONS` declares them.
+        #[allow(clippy::type_complexity)]
+        pub struct Functions { #(#fields),* }
     }
 }
 
@@ -75,10 +85,12 @@ fn main() {
         let yaml = fs::read_to_string(&path).unwrap_or_else(|e| fail(&format!("{label}: {e}")));
         let desc = RobotDescription::from_yaml(&yaml, &label).unwrap_or_else(|e| fail(&e.to_string()));
         let code = spacearm_codegen::generate(&desc, &label);
-        entries.push(entry(&desc, &yaml, &label, &code));
+        entries.push(entry(&desc, &yaml, &label));
         modules.push(code.tokens);
     }
+    let table = functions_table();
     let tokens = quote! {
+        #table
         #(#modules)*
         /// Every robot built in, in file-name order.
         pub static ROBOTS: &[GeneratedRobot] = &[#(#entries),*];

@@ -7,6 +7,7 @@
 //! `Sym`; [`emit`] turns the recorded graph into straight-line Rust with
 //! `quote`, checks it with `syn` and formats it with `prettyplease`.
 
+pub mod declarations;
 pub mod emit;
 pub mod expr;
 mod robot;
@@ -15,6 +16,7 @@ use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
 use spacearm_runtime::{Model, RobotDescription};
 
+pub use declarations::{DECLARATIONS, Declaration};
 pub use emit::OpCounts;
 
 /// The generated module of one robot.

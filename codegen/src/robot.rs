@@ -17,6 +17,7 @@ use spacearm_runtime::dynamics::rnea::Rnea;
 use spacearm_runtime::dynamics::tree_factorization::{ROOT, factor_in_place, solve_in_place, velocity_parents};
 use spacearm_runtime::{Model, Scalar};
 
+use crate::declarations::declaration;
 use crate::emit::{Emitted, Function, OpCounts, StoreBlock, emit};
 use crate::expr::{Graph, Id, Recording, Sym};
 
@@ -85,6 +86,24 @@ fn record(model: &Model) -> Recorded {
         jac,
         poses,
         bias_acc,
+    }
+}
+
+/// The function of [`DECLARATIONS`](crate::declarations::DECLARATIONS)
+/// called `name` (for arm `a`, described as `which`, if it is one per arm),
+/// with its checks and outputs.
+fn declared(name: &str, arm: Option<(usize, &str)>, checks: TokenStream, outputs: Vec<StoreBlock>) -> Function {
+    let d = declaration(name);
+    let (name, doc) = match arm {
+        Some((a, which)) => (format!("{name}_{a}"), format!("{} This one: {which}.", d.doc)),
+        None => (name.to_string(), d.doc.to_string()),
+    };
+    Function {
+        name: ident(&name),
+        doc,
+        params: d.params(),
+        checks,
+        outputs,
     }
 }
 
@@ -185,29 +204,25 @@ fn factorization_functions(model: &Model) -> Vec<GeneratedFunction> {
             })
             .collect()
     };
-    let factor = Function {
-        name: ident("factor_mass_matrix"),
-        doc: "Writes the L^T D L factors of M along the kinematic tree into `l` \
-              (L below the diagonal, 1/D on it; the layout of `TreeFactorization`)."
-            .into(),
-        params: quote!(m: &[f64], l: &mut [f64]),
-        checks: quote!(assert_eq!(m.len(), #nn); assert_eq!(l.len(), #nn);),
-        outputs: vec![StoreBlock {
+    let factor = declared(
+        "factor_mass_matrix",
+        None,
+        quote!(assert_eq!(m.len(), #nn); assert_eq!(l.len(), #nn);),
+        vec![StoreBlock {
             setup: quote!(let o = l;),
             stores: stores(&factors, &pattern),
         }],
-    };
+    );
     let x_ids: Vec<Id> = x.iter().map(|s| s.0).collect();
-    let solve = Function {
-        name: ident("solve_mass_matrix"),
-        doc: "Solves M x = b in place (`x` holds b on entry) with the factors of `factor_mass_matrix`.".into(),
-        params: quote!(l: &[f64], x: &mut [f64]),
-        checks: quote!(assert_eq!(l.len(), #nn); let b: [f64; #nvt] = (&*x).try_into().expect("x has nv values");),
-        outputs: vec![StoreBlock {
+    let solve = declared(
+        "solve_mass_matrix",
+        None,
+        quote!(assert_eq!(l.len(), #nn); let b: [f64; #nvt] = (&*x).try_into().expect("x has nv values");),
+        vec![StoreBlock {
             setup: quote!(let o = x;),
             stores: stores(&x_ids, &(0..nv).collect::<Vec<_>>()),
         }],
-    };
+    );
     let mut out = Vec::new();
     for (f, var) in [(factor, &from_m as VarFn), (solve, &from_l as VarFn)] {
         let Emitted { tokens, ops } = emit(&graph, &f, var);
@@ -261,16 +276,15 @@ pub fn functions(model: &Model) -> Vec<GeneratedFunction> {
     let o = quote!(o);
     push(
         "mass_matrix",
-        Function {
-            name: ident("mass_matrix"),
-            doc: "Writes M(q) (column-major, both triangles) into `m`.".into(),
-            params: quote!(q: &[f64], m: &mut [f64]),
-            checks: quote!(#q_check assert_eq!(m.len(), #nn);),
-            outputs: vec![StoreBlock {
+        declared(
+            "mass_matrix",
+            None,
+            quote!(#q_check assert_eq!(m.len(), #nn);),
+            vec![StoreBlock {
                 setup: quote!(let o = m; o.fill(0.0);),
                 stores: symmetric_stores(&r.graph, nv, &r.m, &o),
             }],
-        },
+        ),
     );
     for (a, arm) in model.arms.iter().enumerate() {
         let name = format!("mass_matrix_derivatives_{a}");
@@ -289,53 +303,49 @@ pub fn functions(model: &Model) -> Vec<GeneratedFunction> {
         let count = index(arm.joints.len());
         push(
             &name,
-            Function {
-                name: ident(&name),
-                doc: format!(
-                    "Writes dM/dq_k for the joints of arm `{}` (q[{}..{}]) into `dm`.",
-                    arm.name, arm.joints.start, arm.joints.end
-                ),
-                params: quote!(q: &[f64], dm: &mut [spacearm_runtime::nalgebra::DMatrix<f64>]),
-                checks: quote!(#q_check assert_eq!(dm.len(), #count);),
-                outputs: blocks,
-            },
+            declared(
+                "mass_matrix_derivatives",
+                Some((
+                    a,
+                    &format!("arm `{}`: q[{}..{}]", arm.name, arm.joints.start, arm.joints.end),
+                )),
+                quote!(#q_check assert_eq!(dm.len(), #count);),
+                blocks,
+            ),
         );
     }
     push(
         "bias",
-        Function {
-            name: ident("bias"),
-            doc: "Writes C(q, eta) into `c` (recursive Newton-Euler, equal to the explicit model's C).".into(),
-            params: quote!(q: &[f64], eta: &[f64], c: &mut [f64]),
-            checks: quote!(#q_check #eta_check assert_eq!(c.len(), #nvt);),
-            outputs: vec![StoreBlock {
+        declared(
+            "bias",
+            None,
+            quote!(#q_check #eta_check assert_eq!(c.len(), #nvt);),
+            vec![StoreBlock {
                 setup: quote!(let o = c;),
                 stores: dense_stores(&r.c, &o),
             }],
-        },
+        ),
     );
     let arms = index(model.arms.len());
     let jac_blocks = jacobian_blocks(&r, quote!(jac));
     push(
         "tip_jacobians",
-        Function {
-            name: ident("tip_jacobians"),
-            doc: "Writes Jb and Jm of every arm into `jac`.".into(),
-            params: quote!(q: &[f64], jac: &mut [spacearm_runtime::TipJacobian]),
-            checks: quote!(#q_check assert_eq!(jac.len(), #arms);),
-            outputs: jac_blocks,
-        },
+        declared(
+            "tip_jacobians",
+            None,
+            quote!(#q_check assert_eq!(jac.len(), #arms);),
+            jac_blocks,
+        ),
     );
     let pose_blocks = pose_blocks(&r, quote!(poses));
     push(
         "tip_poses",
-        Function {
-            name: ident("tip_poses"),
-            doc: "Writes the pose of every tip in the base frame into `poses`.".into(),
-            params: quote!(q: &[f64], poses: &mut [spacearm_runtime::dynamics::kinematics::Pose<f64>]),
-            checks: quote!(#q_check assert_eq!(poses.len(), #arms);),
-            outputs: pose_blocks,
-        },
+        declared(
+            "tip_poses",
+            None,
+            quote!(#q_check assert_eq!(poses.len(), #arms);),
+            pose_blocks,
+        ),
     );
     let acc_blocks = r
         .bias_acc
@@ -351,13 +361,12 @@ pub fn functions(model: &Model) -> Vec<GeneratedFunction> {
         .collect();
     push(
         "tip_bias_accelerations",
-        Function {
-            name: ident("tip_bias_accelerations"),
-            doc: "Writes Jdot eta of every arm (base-frame components) into `acc`.".into(),
-            params: quote!(q: &[f64], eta: &[f64], acc: &mut [[f64; 6]]),
-            checks: quote!(#q_check #eta_check assert_eq!(acc.len(), #arms);),
-            outputs: acc_blocks,
-        },
+        declared(
+            "tip_bias_accelerations",
+            None,
+            quote!(#q_check #eta_check assert_eq!(acc.len(), #arms);),
+            acc_blocks,
+        ),
     );
     push("stage", stage_function(model, &r, &q_check, &eta_check));
     out.extend(factorization_functions(model));
@@ -396,15 +405,12 @@ fn stage_function(model: &Model, r: &Recorded, q_check: &TokenStream, eta_check:
     ];
     outputs.extend(jacobian_blocks(r, quote!(out.jacobians)));
     outputs.extend(pose_blocks(r, quote!(out.tip_poses)));
-    Function {
-        name: ident("stage"),
-        doc: "Writes M (both triangles), its tree factors (the layout of `TreeFactorization`), C, \
-              the tip Jacobians and the tip poses into `out`, sharing one evaluation of the kinematics."
-            .into(),
-        params: quote!(q: &[f64], eta: &[f64], out: &mut spacearm_runtime::dynamics::StageOut<'_>),
-        checks: quote!(#q_check #eta_check assert_eq!(out.jacobians.len(), #arms); assert_eq!(out.tip_poses.len(), #arms);),
+    declared(
+        "stage",
+        None,
+        quote!(#q_check #eta_check assert_eq!(out.jacobians.len(), #arms); assert_eq!(out.tip_poses.len(), #arms);),
         outputs,
-    }
+    )
 }
 
 /// Stores of Jb and Jm of every arm into the `TipJacobian` slice `jac`.

@@ -101,3 +101,21 @@ fn the_readme_operation_counts_are_the_generators() {
         assert_eq!(Some(*flops), want, "README: `{name}` has {flops} flops in the table");
     }
 }
+
+#[test]
+fn the_generator_emits_exactly_the_declared_functions() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/three_arm_mixed.yaml");
+    let code = spacearm_codegen::generate(&description(&path, "three_arm_mixed.yaml"), "three_arm_mixed.yaml");
+    let emitted: Vec<&str> = code.ops.iter().map(|(n, _)| n.as_str()).collect();
+    let declared: Vec<String> = spacearm_codegen::DECLARATIONS
+        .iter()
+        .flat_map(|d| d.function_names(3))
+        .collect();
+    assert_eq!(emitted, declared);
+    let types: Vec<String> = spacearm_codegen::DECLARATIONS
+        .iter()
+        .map(|d| d.field_type().to_string())
+        .collect();
+    assert_eq!(types[0], "fn (& [f64] , & mut [f64])");
+    assert!(types[1].starts_with("& 'static [fn"), "{}", types[1]);
+}

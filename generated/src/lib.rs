@@ -2,7 +2,9 @@
 //! at build time, behind the runtime's [`Dynamics`] interface.
 //!
 //! Adding a robot needs no edit here: drop its YAML into `robots/` and
-//! rebuild. [`GeneratedDynamics::new`] refuses a description that differs
+//! rebuild. Adding a generated function: declare it in
+//! `spacearm_codegen::DECLARATIONS` (the build script emits the
+//! [`Functions`] table from it) and use it below. [`GeneratedDynamics::new`] refuses a description that differs
 //! from the one the code was generated from.
 
 use spacearm_runtime::dynamics::StageOut;
@@ -13,25 +15,6 @@ use spacearm_runtime::{Dynamics, Model, RobotDescription, TipJacobian};
 
 include!(concat!(env!("OUT_DIR"), "/robots.rs"));
 
-/// Writes dM/dq_k for the joints of one arm.
-pub type MassMatrixDerivativesFn = fn(&[f64], &mut [DMatrix<f64>]);
-
-/// The generated functions of one robot.
-pub struct Functions {
-    pub mass_matrix: fn(&[f64], &mut [f64]),
-    /// One function per arm, writing dM/dq_k for that arm's joints.
-    pub mass_matrix_derivatives: &'static [MassMatrixDerivativesFn],
-    pub bias: fn(&[f64], &[f64], &mut [f64]),
-    pub tip_jacobians: fn(&[f64], &mut [TipJacobian]),
-    pub tip_poses: fn(&[f64], &mut [Pose<f64>]),
-    pub tip_bias_accelerations: fn(&[f64], &[f64], &mut [[f64; 6]]),
-    /// The L^T D L factorisation of M along the tree, unrolled.
-    pub factor_mass_matrix: fn(&[f64], &mut [f64]),
-    pub solve_mass_matrix: fn(&[f64], &mut [f64]),
-    /// M, its factors, C, the tip Jacobians and poses in one pass.
-    pub stage: fn(&[f64], &[f64], &mut StageOut<'_>),
-}
-
 /// A robot built in at compile time.
 pub struct GeneratedRobot {
     pub name: &'static str,
@@ -40,8 +23,6 @@ pub struct GeneratedRobot {
     /// The description's text at build time.
     pub yaml: &'static str,
     pub functions: Functions,
-    /// `(function, [adds, muls, divs, negs, sin_cos])`.
-    pub ops: &'static [(&'static str, [usize; 5])],
 }
 
 /// Why generated code cannot serve a description.

@@ -232,7 +232,7 @@ Operation count: 59 add, 84 mul, 0 div, 5 neg, 2 sin_cos (143 flops).*/
             o[63] = t147;
         }
     }
-    /**Writes dM/dq_k for the joints of arm `arm` (q[0..2]) into `dm`.
+    /**Writes dM/dq_k for the joints of one arm into `dm` (one function per arm: dM/dq_k of a joint of arm a depends only on arm a's joints). This one: arm `arm`: q[0..2].
 
 Operation count: 148 add, 182 mul, 0 div, 8 neg, 2 sin_cos (330 flops).*/
     #[allow(clippy::all, unused_parens, unused_variables, non_snake_case)]
