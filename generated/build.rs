@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
 use spacearm_codegen::DECLARATIONS;
-use spacearm_runtime::{Model, RobotDescription};
+use spacearm_core::{Model, RobotDescription};
 
 fn robots_dir() -> PathBuf {
     println!("cargo:rerun-if-env-changed=SPACEARM_ROBOTS_DIR");

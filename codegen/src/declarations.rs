@@ -32,7 +32,7 @@ pub const DECLARATIONS: &[Declaration] = &[
     },
     Declaration {
         name: "mass_matrix_derivatives",
-        params: "q: &[f64], dm: &mut [spacearm_runtime::nalgebra::DMatrix<f64>]",
+        params: "q: &[f64], dm: &mut [spacearm_core::nalgebra::DMatrix<f64>]",
         doc: "Writes dM/dq_k for the joints of one arm into `dm` (one function per arm: dM/dq_k of a joint of arm a depends only on arm a's joints).",
         per_arm: true,
     },
@@ -44,13 +44,13 @@ pub const DECLARATIONS: &[Declaration] = &[
     },
     Declaration {
         name: "tip_jacobians",
-        params: "q: &[f64], jac: &mut [spacearm_runtime::TipJacobian]",
+        params: "q: &[f64], jac: &mut [spacearm_core::TipJacobian]",
         doc: "Writes Jb and Jm of every arm into `jac`.",
         per_arm: false,
     },
     Declaration {
         name: "tip_poses",
-        params: "q: &[f64], poses: &mut [spacearm_runtime::dynamics::kinematics::Pose<f64>]",
+        params: "q: &[f64], poses: &mut [spacearm_core::dynamics::kinematics::Pose<f64>]",
         doc: "Writes the pose of every tip in the base frame into `poses`.",
         per_arm: false,
     },
@@ -62,7 +62,7 @@ pub const DECLARATIONS: &[Declaration] = &[
     },
     Declaration {
         name: "stage",
-        params: "q: &[f64], eta: &[f64], out: &mut spacearm_runtime::dynamics::StageOut<'_>",
+        params: "q: &[f64], eta: &[f64], out: &mut spacearm_core::dynamics::StageOut<'_>",
         doc: "Writes M (both triangles), its tree factors (the layout of `TreeFactorization`), C, the tip Jacobians and the tip poses into `out`, sharing one evaluation of the kinematics.",
         per_arm: false,
     },

@@ -202,7 +202,7 @@ fn hoisted_trig(names: &Names, live: &[bool], ops: &mut OpCounts) -> (Vec<TokenS
     }
     ops.sin_cos += args.len();
     let inputs = args.iter().map(|a| names.operand(*a));
-    let mut stmts = vec![quote!(let (sin, cos) = spacearm_runtime::trig::sin_cos([#(#inputs),*]);)];
+    let mut stmts = vec![quote!(let (sin, cos) = spacearm_core::trig::sin_cos([#(#inputs),*]);)];
     for (k, a) in args.iter().enumerate() {
         let (s, c, k) = (names.sin(*a), names.cos(*a), Literal::usize_unsuffixed(k));
         stmts.push(quote!(let #s = sin[#k]; let #c = cos[#k];));

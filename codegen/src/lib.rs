@@ -14,7 +14,7 @@ mod robot;
 
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
-use spacearm_runtime::{Model, RobotDescription};
+use spacearm_core::{Model, RobotDescription};
 
 pub use declarations::{DECLARATIONS, Declaration};
 pub use emit::OpCounts;

@@ -10,12 +10,12 @@
 
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
-use spacearm_runtime::dynamics::jacobian::{tip_bias_acceleration, tip_jacobian};
-use spacearm_runtime::dynamics::kinematics::Kinematics;
-use spacearm_runtime::dynamics::mass_matrix::{Composite, mass_matrix};
-use spacearm_runtime::dynamics::rnea::Rnea;
-use spacearm_runtime::dynamics::tree_factorization::{ROOT, factor_in_place, solve_in_place, velocity_parents};
-use spacearm_runtime::{Model, Scalar};
+use spacearm_core::dynamics::jacobian::{tip_bias_acceleration, tip_jacobian};
+use spacearm_core::dynamics::kinematics::Kinematics;
+use spacearm_core::dynamics::mass_matrix::{Composite, mass_matrix};
+use spacearm_core::dynamics::rnea::Rnea;
+use spacearm_core::dynamics::tree_factorization::{ROOT, factor_in_place, solve_in_place, velocity_parents};
+use spacearm_core::{Model, Scalar};
 
 use crate::declarations::declaration;
 use crate::emit::{Emitted, Function, OpCounts, StoreBlock, emit};

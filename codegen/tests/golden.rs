@@ -9,7 +9,7 @@
 
 use std::path::Path;
 
-use spacearm_runtime::RobotDescription;
+use spacearm_core::RobotDescription;
 
 fn bless() -> bool {
     std::env::var_os("SPACEARM_BLESS").is_some_and(|v| v == "1")

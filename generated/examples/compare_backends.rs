@@ -7,9 +7,9 @@
 
 use std::process::ExitCode;
 
+use spacearm_core::nalgebra::{DMatrix, DVector};
+use spacearm_core::{Dynamics, GenericDynamics, Model, RobotDescription, TipJacobian};
 use spacearm_generated::GeneratedDynamics;
-use spacearm_runtime::nalgebra::{DMatrix, DVector};
-use spacearm_runtime::{Dynamics, GenericDynamics, Model, RobotDescription, TipJacobian};
 
 /// A small deterministic generator of values in [-1, 1).
 struct Lcg(u64);

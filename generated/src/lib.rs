@@ -7,11 +7,11 @@
 //! [`Functions`] table from it) and use it below. [`GeneratedDynamics::new`] refuses a description that differs
 //! from the one the code was generated from.
 
-use spacearm_runtime::dynamics::StageOut;
-use spacearm_runtime::dynamics::kinematics::Pose;
-use spacearm_runtime::dynamics::tree_factorization::{TreeFactorization, velocity_parents};
-use spacearm_runtime::nalgebra::{DMatrix, DVector};
-use spacearm_runtime::{Dynamics, Model, RobotDescription, TipJacobian};
+use spacearm_core::dynamics::StageOut;
+use spacearm_core::dynamics::kinematics::Pose;
+use spacearm_core::dynamics::tree_factorization::{TreeFactorization, velocity_parents};
+use spacearm_core::nalgebra::{DMatrix, DVector};
+use spacearm_core::{Dynamics, Model, RobotDescription, TipJacobian};
 
 include!(concat!(env!("OUT_DIR"), "/robots.rs"));
 

@@ -1,22 +1,17 @@
-//! spacearm runtime: robot descriptions, the generic explicit dynamics model,
-//! controllers and the simulator.
+//! spacearm runtime: controllers, the simulator, scenarios, captures and
+//! studies, over the core crate (descriptions, model, dynamics), whose
+//! modules it re-exports so that `spacearm_runtime::dynamics::..` and
+//! `spacearm_runtime::RobotDescription` name the same items.
 
 pub mod capture;
 pub mod control;
-pub mod description;
-pub mod dynamics;
-pub mod model;
-pub mod scalar;
 pub mod scenario;
 pub mod sim;
 pub mod study;
 
-pub use nalgebra;
-pub mod spatial;
-pub mod trig;
-mod yaml_error;
+use spacearm_core::yaml_error;
+pub use spacearm_core::{description, dynamics, model, nalgebra, scalar, spatial, trig};
 
-pub use description::{DescriptionError, RobotDescription};
-pub use dynamics::{Dynamics, ForwardDynamics, GenericDynamics, TipJacobian};
-pub use model::Model;
-pub use scalar::Scalar;
+pub use spacearm_core::{
+    DescriptionError, Dynamics, ForwardDynamics, GenericDynamics, Model, RobotDescription, Scalar, TipJacobian,
+};

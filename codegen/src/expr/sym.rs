@@ -7,7 +7,7 @@
 use std::cell::RefCell;
 use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
 
-use spacearm_runtime::Scalar;
+use spacearm_core::Scalar;
 
 use super::graph::{Graph, Id};
 

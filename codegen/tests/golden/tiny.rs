@@ -24,7 +24,7 @@ Operation count: 59 add, 84 mul, 0 div, 5 neg, 2 sin_cos (143 flops).*/
     pub fn mass_matrix(q: &[f64], m: &mut [f64]) {
         assert_eq!(q.len(), 2, "q has {} joints", 2);
         assert_eq!(m.len(), 64);
-        let (sin, cos) = spacearm_runtime::trig::sin_cos([q[0], q[1]]);
+        let (sin, cos) = spacearm_core::trig::sin_cos([q[0], q[1]]);
         let s0 = sin[0];
         let c0 = cos[0];
         let s1 = sin[1];
@@ -238,11 +238,11 @@ Operation count: 148 add, 182 mul, 0 div, 8 neg, 2 sin_cos (330 flops).*/
     #[allow(clippy::all, unused_parens, unused_variables, non_snake_case)]
     pub fn mass_matrix_derivatives_0(
         q: &[f64],
-        dm: &mut [spacearm_runtime::nalgebra::DMatrix<f64>],
+        dm: &mut [spacearm_core::nalgebra::DMatrix<f64>],
     ) {
         assert_eq!(q.len(), 2, "q has {} joints", 2);
         assert_eq!(dm.len(), 2);
-        let (sin, cos) = spacearm_runtime::trig::sin_cos([q[0], q[1]]);
+        let (sin, cos) = spacearm_core::trig::sin_cos([q[0], q[1]]);
         let s0 = sin[0];
         let c0 = cos[0];
         let s1 = sin[1];
@@ -694,7 +694,7 @@ Operation count: 105 add, 145 mul, 0 div, 0 neg, 2 sin_cos (250 flops).*/
         assert_eq!(q.len(), 2, "q has {} joints", 2);
         assert_eq!(eta.len(), 8, "eta has 6 + {} values", 2);
         assert_eq!(c.len(), 8);
-        let (sin, cos) = spacearm_runtime::trig::sin_cos([q[0], q[1]]);
+        let (sin, cos) = spacearm_core::trig::sin_cos([q[0], q[1]]);
         let s0 = sin[0];
         let c0 = cos[0];
         let s1 = sin[1];
@@ -965,10 +965,10 @@ Operation count: 105 add, 145 mul, 0 div, 0 neg, 2 sin_cos (250 flops).*/
 
 Operation count: 5 add, 11 mul, 0 div, 7 neg, 2 sin_cos (16 flops).*/
     #[allow(clippy::all, unused_parens, unused_variables, non_snake_case)]
-    pub fn tip_jacobians(q: &[f64], jac: &mut [spacearm_runtime::TipJacobian]) {
+    pub fn tip_jacobians(q: &[f64], jac: &mut [spacearm_core::TipJacobian]) {
         assert_eq!(q.len(), 2, "q has {} joints", 2);
         assert_eq!(jac.len(), 1);
-        let (sin, cos) = spacearm_runtime::trig::sin_cos([q[0], q[1]]);
+        let (sin, cos) = spacearm_core::trig::sin_cos([q[0], q[1]]);
         let s0 = sin[0];
         let c0 = cos[0];
         let s1 = sin[1];
@@ -1058,11 +1058,11 @@ Operation count: 3 add, 9 mul, 0 div, 6 neg, 2 sin_cos (12 flops).*/
     #[allow(clippy::all, unused_parens, unused_variables, non_snake_case)]
     pub fn tip_poses(
         q: &[f64],
-        poses: &mut [spacearm_runtime::dynamics::kinematics::Pose<f64>],
+        poses: &mut [spacearm_core::dynamics::kinematics::Pose<f64>],
     ) {
         assert_eq!(q.len(), 2, "q has {} joints", 2);
         assert_eq!(poses.len(), 1);
-        let (sin, cos) = spacearm_runtime::trig::sin_cos([q[0], q[1]]);
+        let (sin, cos) = spacearm_core::trig::sin_cos([q[0], q[1]]);
         let s0 = sin[0];
         let c0 = cos[0];
         let s1 = sin[1];
@@ -1109,7 +1109,7 @@ Operation count: 20 add, 37 mul, 0 div, 2 neg, 2 sin_cos (57 flops).*/
         assert_eq!(q.len(), 2, "q has {} joints", 2);
         assert_eq!(eta.len(), 8, "eta has 6 + {} values", 2);
         assert_eq!(acc.len(), 1);
-        let (sin, cos) = spacearm_runtime::trig::sin_cos([q[0], q[1]]);
+        let (sin, cos) = spacearm_core::trig::sin_cos([q[0], q[1]]);
         let s0 = sin[0];
         let c0 = cos[0];
         let s1 = sin[1];
@@ -1190,13 +1190,13 @@ Operation count: 245 add, 348 mul, 8 div, 20 neg, 2 sin_cos (601 flops).*/
     pub fn stage(
         q: &[f64],
         eta: &[f64],
-        out: &mut spacearm_runtime::dynamics::StageOut<'_>,
+        out: &mut spacearm_core::dynamics::StageOut<'_>,
     ) {
         assert_eq!(q.len(), 2, "q has {} joints", 2);
         assert_eq!(eta.len(), 8, "eta has 6 + {} values", 2);
         assert_eq!(out.jacobians.len(), 1);
         assert_eq!(out.tip_poses.len(), 1);
-        let (sin, cos) = spacearm_runtime::trig::sin_cos([q[0], q[1]]);
+        let (sin, cos) = spacearm_core::trig::sin_cos([q[0], q[1]]);
         let s0 = sin[0];
         let c0 = cos[0];
         let s1 = sin[1];

@@ -13,9 +13,12 @@ pub const MAX_DEPTH: usize = 64;
 
 /// Why a YAML text was refused: the message and where, if known.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct YamlProblem {
+pub struct YamlProblem {
+    /// The message, starting with the field path where the parser knows it.
     pub message: String,
+    /// 1-based line.
     pub line: Option<usize>,
+    /// 1-based column.
     pub column: Option<usize>,
 }
 
@@ -38,7 +41,7 @@ impl From<serde_yaml::Error> for YamlProblem {
 }
 
 /// `text` without a leading byte-order mark, if it is within the bounds.
-pub(crate) fn guard(text: &str) -> Result<&str, YamlProblem> {
+pub fn guard(text: &str) -> Result<&str, YamlProblem> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     if text.len() > MAX_BYTES {
         return Err(YamlProblem {
@@ -61,7 +64,7 @@ pub(crate) fn guard(text: &str) -> Result<&str, YamlProblem> {
 }
 
 /// Parses `text` (see [`guard`]).
-pub(crate) fn parse<T: DeserializeOwned>(text: &str) -> Result<T, YamlProblem> {
+pub fn parse<T: DeserializeOwned>(text: &str) -> Result<T, YamlProblem> {
     Ok(serde_yaml::from_str(guard(text)?)?)
 }
 
@@ -105,7 +108,7 @@ pub fn shown(s: &str) -> String {
 }
 
 /// `:line:column`, `:line` or nothing, to follow a file name.
-pub(crate) fn location(line: &Option<usize>, column: &Option<usize>) -> String {
+pub fn location(line: &Option<usize>, column: &Option<usize>) -> String {
     match (line, column) {
         (Some(l), Some(c)) => format!(":{l}:{c}"),
         (Some(l), None) => format!(":{l}"),
