@@ -398,7 +398,7 @@ mod tests {
 
     #[test]
     fn two_arm_6dof_is_the_papers_robot() {
-        let robot = load(concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/two_arm_6dof.yaml"));
+        let robot = load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/two_arm_6dof.yaml"));
         assert_eq!(robot.name, "two_arm_6dof");
         assert_eq!(robot.dof(), 12);
         assert_eq!(robot.base.mass, 400.0);
@@ -415,7 +415,7 @@ mod tests {
 
     #[test]
     fn one_arm_6dof_loads_and_home_is_regular() {
-        let robot = load(concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/one_arm_6dof.yaml"));
+        let robot = load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/one_arm_6dof.yaml"));
         assert_eq!(robot.name, "one_arm_6dof");
         assert_eq!(robot.dof(), 6);
         assert_eq!(robot.base.mass, 200.0);
@@ -425,7 +425,7 @@ mod tests {
 
     #[test]
     fn three_arm_mixed_covers_the_general_case() {
-        let robot = load(concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/three_arm_mixed.yaml"));
+        let robot = load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/three_arm_mixed.yaml"));
         assert_eq!(robot.name, "three_arm_mixed");
         assert_eq!(robot.dof(), 17);
         let joints: Vec<usize> = robot.arms.iter().map(|a| a.links.len()).collect();
@@ -445,7 +445,7 @@ mod tests {
 
     #[test]
     fn every_robot_file_is_valid() {
-        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../robots");
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots");
         let mut count = 0;
         for entry in std::fs::read_dir(dir).unwrap() {
             let path = entry.unwrap().path();
