@@ -425,7 +425,10 @@ mod tests {
 
     #[test]
     fn three_arm_mixed_covers_the_general_case() {
-        let robot = load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/three_arm_mixed.yaml"));
+        let robot = load(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../robots/three_arm_mixed.yaml"
+        ));
         assert_eq!(robot.name, "three_arm_mixed");
         assert_eq!(robot.dof(), 17);
         let joints: Vec<usize> = robot.arms.iter().map(|a| a.links.len()).collect();
