@@ -87,7 +87,7 @@ fn the_step_loop_does_not_allocate() {
 }
 
 /// A capture run (target, grasp, noisy filtered sensors, jets, metrics
-/// probe): `run_capture`'s step loop.
+/// probe): a study's capture step loop.
 #[test]
 fn the_capture_loop_does_not_allocate() {
     let mut s = scenario("capture");

@@ -2,7 +2,7 @@
 //! grasp time, rate decay with and without the post-grasp impedance,
 //! contact wrenches, the base attitude with and without jets and its floor,
 //! the momentum bookkeeping of robot plus target, continuous mode, the
-//! named overrides of Monte-Carlo runs and the scenario errors.
+//! outcome a Monte-Carlo run gives and the scenario errors.
 //!
 //! `cargo test --release --test capture -- --nocapture` prints the figures.
 
@@ -11,7 +11,7 @@ mod common;
 use common::{continuous, generic, momentum_from_state, scenario};
 use spacearm_runtime::capture::sequence::CONTACT_IMPULSE;
 use spacearm_runtime::capture::target::{self, TargetState};
-use spacearm_runtime::capture::{CaptureReport, CaptureRun, run_capture};
+use spacearm_runtime::capture::{CaptureOutcome, CaptureReport, CaptureRun};
 use spacearm_runtime::control::rotation::rotation_vector;
 use spacearm_runtime::nalgebra::Vector3;
 use spacearm_runtime::scenario::Scenario;
@@ -269,36 +269,14 @@ fn continuous_mode_gives_the_same_capture() {
 }
 
 #[test]
-fn run_capture_takes_named_overrides_and_gives_the_studys_metrics() {
-    let s = scenario("capture");
-    let overrides: Vec<(String, f64)> = [
-        ("target.spin_rate_deg_s", 3.0),
-        ("target.spin_axis_z", 0.1),
-        ("target.mass_scale", 1.2),
-        ("target.inertia_scale", 0.8),
-        ("target.velocity_x", 0.002),
-        ("target.grasp_offset_z", 0.003),
-        ("sensors.force.noise_std_n", 0.05),
-        ("sensors.force.noise_std_nm", 0.005),
-        ("base_control.magnitude_error_ty", -0.05),
-        ("controller.damping_scale", 1.2),
-    ]
-    .iter()
-    .map(|(n, v)| (n.to_string(), *v))
-    .collect();
-    let out = run_capture(&s, generic(&s), &overrides);
-    println!("{out:?}");
+fn a_capture_outcome_gives_the_studys_metrics_in_order() {
+    let mut s = scenario("capture");
+    s.duration = 3.0;
+    let out: CaptureOutcome = CaptureRun::new(&s, generic(&s)).unwrap().run(&mut ()).into();
     assert!(out.success, "{:?}", out.reason);
     let names: Vec<_> = out.metrics.iter().map(|(n, _)| *n).collect();
     assert_eq!(names, METRICS);
-    let bad = run_capture(&s, generic(&s), &[("target.colour".to_string(), 1.0)]);
-    assert!(!bad.success && bad.reason.as_deref().is_some_and(|r| r.contains("target.colour")));
-    let bad = run_capture(&s, generic(&s), &[("target.mass_scale".to_string(), -1.0)]);
-    assert!(
-        bad.reason.as_deref().is_some_and(|r| r.contains("must be > 0")),
-        "{:?}",
-        bad.reason
-    );
+    assert!(out.metrics.iter().all(|(_, v)| v.is_finite()), "{:?}", out.metrics);
 }
 
 /// Bad capture sections name the file and the field.

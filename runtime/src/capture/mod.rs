@@ -14,7 +14,6 @@
 //!   with the supervisor hook that moves, then freezes, the impedance
 //!   references and switches to the post-grasp impedance;
 //! - [`metrics`]: the per-run metrics and `summary.json`;
-//! - [`overrides`]: named parameter overrides for Monte-Carlo runs;
 //! - [`spec`]: the scenario sections `target`, `grasp`, `sensors`.
 //!
 //! The base jets (`base_control`, [`crate::control::base`]) and the
@@ -165,23 +164,21 @@
 //!
 //! # Monte-Carlo interface
 //!
-//! [`run_capture`] runs one capture of a parsed scenario with named
-//! [`overrides`] and returns a [`CaptureOutcome`]: success, the reason of a
-//! failure, and the metrics in the study's `METRICS` order
-//! ([`metrics`] defines them). Its step loop allocates nothing
-//! (`runtime/tests/allocation.rs`) and it logs nothing; [`CaptureRun`]
-//! runs with a logging sink (the CLI).
+//! A study varies a capture the one way it varies any scenario: by editing
+//! the scenario's YAML tree (`study::document`). [`CaptureRun`] runs one
+//! capture of the parsed scenario; its report converts into a
+//! [`CaptureOutcome`]: success, the reason of a failure, and the metrics in
+//! the study's `METRICS` order ([`metrics`] defines them). Its step loop
+//! allocates nothing (`runtime/tests/allocation.rs`).
 
 pub mod grasp;
 pub mod metrics;
-pub mod overrides;
 pub mod sensor;
 pub mod sequence;
 pub mod spec;
 pub mod target;
 
 pub use metrics::{CaptureProbe, CaptureReport};
-pub use overrides::with_overrides;
 pub use sequence::CaptureWorld;
 pub use spec::{CaptureSpec, GraspSpec, HandleOffset, TargetSpec};
 
@@ -269,18 +266,5 @@ impl From<CaptureReport> for CaptureOutcome {
             extra_metrics: r.extra_metrics(),
             reason: r.reason,
         }
-    }
-}
-
-/// One capture of `scenario` with the named `overrides` (see [`overrides`])
-/// on `dynamics`, without logging. The step loop allocates nothing.
-pub fn run_capture(scenario: &Scenario, dynamics: Box<dyn Dynamics>, overrides: &[(String, f64)]) -> CaptureOutcome {
-    let scenario = match with_overrides(scenario, overrides) {
-        Ok(s) => s,
-        Err(e) => return CaptureOutcome::failed(e),
-    };
-    match CaptureRun::new(&scenario, dynamics) {
-        Ok(mut run) => run.run(&mut ()).into(),
-        Err(e) => CaptureOutcome::failed(format!("set-up: {e}")),
     }
 }

@@ -1,7 +1,7 @@
 //! A [`RunCapture`] for the scenarios of [`crate::scenario`]: the study's
 //! scenario with one run's parameters applied, simulated to its end.
 //!
-//! A scenario with a target is a capture: [`crate::capture::run_capture`]
+//! A scenario with a target is a capture: [`crate::capture::CaptureRun`]
 //! runs it, with its own success criterion (grasped, and the target's rate
 //! below the threshold by the end) and every metric of the capture. Any
 //! other scenario succeeds when it reaches the end of its duration (no
