@@ -9,8 +9,9 @@
 //! `SPACEARM_FUZZ_CASES=1000000 cargo test --release --test fuzz_inputs -- --nocapture`
 //! (cases per target; it prints the count and every crash).
 
+mod common;
+
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use rand::seq::IndexedRandom;
@@ -21,15 +22,13 @@ use spacearm::runtime::RobotDescription;
 use spacearm::runtime::scenario::Scenario;
 use spacearm::runtime::study::Study;
 
+use common::workspace;
+
 fn cases() -> usize {
     std::env::var("SPACEARM_FUZZ_CASES")
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(300)
-}
-
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
 }
 
 /// Values that break careless code: extremes, non-numbers, odd spellings.

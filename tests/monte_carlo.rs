@@ -3,10 +3,13 @@
 //! rows independent of threads and shards, the output folder, a killed and
 //! resumed study, bad input; and the statistics against published values.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+use common::spacearm_in as spacearm;
 use spacearm::runtime::study::stats::{Z95, percentile, wilson};
 
 const BIN: &str = env!("CARGO_BIN_EXE_spacearm");
@@ -35,10 +38,6 @@ study:
     let path = dir.join("study.yaml");
     std::fs::write(&path, text).unwrap();
     path
-}
-
-fn spacearm(args: &[&str], cwd: &Path) -> Output {
-    Command::new(BIN).args(args).current_dir(cwd).output().unwrap()
 }
 
 fn ok(args: &[&str], cwd: &Path) -> String {

@@ -3,15 +3,15 @@
 //! folder, a study resumed after its robot changed, rows that are not the
 //! study's, and unreadable input; each is refused with one line and exit 2.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-const BIN: &str = env!("CARGO_BIN_EXE_spacearm");
+use common::{spacearm_in as spacearm, workspace};
 
-fn spacearm(args: &[&str], cwd: &Path) -> Output {
-    Command::new(BIN).args(args).current_dir(cwd).output().unwrap()
-}
+const BIN: &str = env!("CARGO_BIN_EXE_spacearm");
 
 fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
@@ -31,10 +31,6 @@ fn refused(out: &Output, want: &str) {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
     assert!(err.contains(want), "want '{want}' in: {err}");
-}
-
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
 }
 
 /// The static-load scenario on a copy of its robot (`robot.yaml`) in `dir`,

@@ -1,4 +1,5 @@
-//! Helpers shared by the command-line tests.
+//! Helpers shared by the command-line tests (each test file uses some).
+#![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -14,6 +15,15 @@ pub fn simulate(args: &[&str]) -> Output {
         .arg("simulate")
         .args(args)
         .current_dir(workspace())
+        .output()
+        .expect("the binary runs")
+}
+
+/// `spacearm <args>`, run from `cwd`.
+pub fn spacearm_in(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_spacearm"))
+        .args(args)
+        .current_dir(cwd)
         .output()
         .expect("the binary runs")
 }
