@@ -7,9 +7,9 @@
 //! [`Functions`] table from it) and use it below. [`GeneratedDynamics::new`] refuses a description that differs
 //! from the one the code was generated from.
 
-use spacearm_core::dynamics::StageOut;
 use spacearm_core::dynamics::kinematics::Pose;
 use spacearm_core::dynamics::tree_factorization::{TreeFactorization, velocity_parents};
+use spacearm_core::dynamics::{StageOut, stage_in_parts};
 use spacearm_core::nalgebra::{DMatrix, DVector};
 use spacearm_core::{Dynamics, Model, RobotDescription, TipJacobian};
 
@@ -128,11 +128,7 @@ impl Dynamics for GeneratedDynamics {
 
     fn stage(&mut self, q: &[f64], eta: &[f64], out: &mut StageOut<'_>) -> bool {
         if out.factors.parents() != self.parents.as_slice() {
-            self.mass_matrix(q, out.m);
-            self.bias(q, eta, out.c);
-            self.tip_jacobians(q, out.jacobians);
-            self.tip_poses(q, out.tip_poses);
-            return out.factors.factor(out.m);
+            return stage_in_parts(self, q, eta, out);
         }
         (self.robot.functions.stage)(q, eta, out);
         out.factors.is_positive_definite()

@@ -63,6 +63,16 @@ pub struct StageOut<'a> {
     pub tip_poses: &'a mut [Pose<f64>],
 }
 
+/// [`Dynamics::stage`] by the backend's separate functions, one after the
+/// other (the default, and a backend's fallback).
+pub fn stage_in_parts<D: Dynamics + ?Sized>(d: &mut D, q: &[f64], eta: &[f64], out: &mut StageOut<'_>) -> bool {
+    d.mass_matrix(q, out.m);
+    d.bias(q, eta, out.c);
+    d.tip_jacobians(q, out.jacobians);
+    d.tip_poses(q, out.tip_poses);
+    d.factor_mass_matrix(out.m, out.factors)
+}
+
 /// What a dynamics backend computes. Both the generic runtime and the
 /// generated code implement it, so everything above (forward dynamics,
 /// controllers, simulator, studies) runs on either.
@@ -109,11 +119,7 @@ pub trait Dynamics: Send {
     /// evaluates one fused function). Returns `false` if M is not positive
     /// definite.
     fn stage(&mut self, q: &[f64], eta: &[f64], out: &mut StageOut<'_>) -> bool {
-        self.mass_matrix(q, out.m);
-        self.bias(q, eta, out.c);
-        self.tip_jacobians(q, out.jacobians);
-        self.tip_poses(q, out.tip_poses);
-        self.factor_mass_matrix(out.m, out.factors)
+        stage_in_parts(self, q, eta, out)
     }
 
     /// A fresh copy with its own scratch space.
