@@ -67,6 +67,12 @@ pub const DECLARATIONS: &[Declaration] = &[
         per_arm: false,
     },
     Declaration {
+        name: "forward_dynamics",
+        params: "q: &[f64], eta: &[f64], force: &[f64], l: &mut [f64], acc: &mut [f64]",
+        doc: "Writes the tree factors of M into `l` (the layout of `TreeFactorization`) and eta' = M^-1 (force - C) into `acc`, in one pass (M and C are never stored).",
+        per_arm: false,
+    },
+    Declaration {
         name: "factor_mass_matrix",
         params: "m: &[f64], l: &mut [f64]",
         doc: "Writes the L^T D L factors of M along the kinematic tree into `l` (L below the diagonal, 1/D on it; the layout of `TreeFactorization`).",

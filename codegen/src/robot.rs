@@ -2,17 +2,21 @@
 //!
 //! The runtime's algorithms run once over [`Sym`] into one graph, so every
 //! function shares the kinematics nodes; each function then emits only what
-//! its outputs reach. dM/dq_k is the symbolic derivative of the recorded M
-//! (not the runtime's analytic formula: the tests compare the two), one
-//! function per arm because dM/dq_k of a joint of arm a depends only on arm
-//! a's joints. C is the recorded recursive Newton-Euler bias, the cheapest
-//! route to the explicit model's C.
+//! its outputs reach. M is the recorded composite-rigid-body algorithm in
+//! body coordinates ([`Crba`]: 818 flops for two 6-joint arms, against 1968
+//! for the explicit model's base-frame composites, which the tests compare
+//! it with). dM/dq_k is the symbolic derivative of that M (not the runtime's
+//! analytic formula: the tests compare the two), one function per arm
+//! because dM/dq_k of a joint of arm a depends only on arm a's joints. C is
+//! the recorded recursive Newton-Euler bias, the cheapest route to the
+//! explicit model's C. `forward_dynamics` and `stage` factor the recorded M
+//! along the tree in the same graph, so M need not be stored between.
 
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
+use spacearm_core::dynamics::crba::Crba;
 use spacearm_core::dynamics::jacobian::{tip_bias_acceleration, tip_jacobian};
 use spacearm_core::dynamics::kinematics::Kinematics;
-use spacearm_core::dynamics::mass_matrix::{Composite, mass_matrix};
 use spacearm_core::dynamics::rnea::Rnea;
 use spacearm_core::dynamics::tree_factorization::{ROOT, factor_in_place, solve_in_place, velocity_parents};
 use spacearm_core::{Model, Scalar};
@@ -28,6 +32,8 @@ struct Recorded {
     m: Vec<Id>,
     /// The L^T D L factors of M at `factor_pattern` (unrolled tree factorisation).
     factors: Vec<Id>,
+    /// eta' = M^-1 (force - C), solved with `factors`.
+    acc: Vec<Id>,
     /// dM/dq_k, column-major, per joint.
     dm: Vec<Vec<Id>>,
     /// C.
@@ -51,10 +57,8 @@ fn record(model: &Model) -> Recorded {
     let eta: Vec<Sym> = (0..nv as u32).map(|k| rec.var(n as u32 + k)).collect();
     let mut kin = Kinematics::new(model);
     kin.update(model, &q);
-    let mut comp = Composite::new(model);
-    comp.update(model, &kin);
     let mut m = vec![Sym::zero(); nv * nv];
-    mass_matrix(model, &kin, &comp, &mut m);
+    Crba::new(model).mass_matrix(model, &q, &mut m);
     let parent = velocity_parents(model);
     let mut h = m.clone();
     factor_in_place(&parent, &mut h);
@@ -65,6 +69,12 @@ fn record(model: &Model) -> Recorded {
         .collect();
     let mut c = vec![Sym::zero(); nv];
     Rnea::new(model).bias(model, &q, &eta, &mut c);
+    let mut acc: Vec<Sym> = c
+        .iter()
+        .enumerate()
+        .map(|(i, ci)| rec.var((n + nv + i) as u32) - *ci)
+        .collect();
+    solve_in_place(&parent, &h, &mut acc);
     let mut jac = Vec::new();
     let mut poses = Vec::new();
     let mut bias_acc = Vec::new();
@@ -81,6 +91,7 @@ fn record(model: &Model) -> Recorded {
         graph: rec.finish(),
         m,
         factors,
+        acc: ids(&acc),
         dm,
         c: ids(&c),
         jac,
@@ -254,9 +265,12 @@ pub fn functions(model: &Model) -> Vec<GeneratedFunction> {
         if k < n {
             let i = index(k);
             quote!(q[#i])
-        } else {
+        } else if k < n + nv {
             let i = index(k - n);
             quote!(eta[#i])
+        } else {
+            let i = index(k - n - nv);
+            quote!(force[#i])
         }
     };
     let nq = index(n);
@@ -369,6 +383,25 @@ pub fn functions(model: &Model) -> Vec<GeneratedFunction> {
         ),
     );
     push("stage", stage_function(model, &r, &q_check, &eta_check));
+    push(
+        "forward_dynamics",
+        declared(
+            "forward_dynamics",
+            None,
+            quote!(#q_check #eta_check assert_eq!(force.len(), #nvt); assert_eq!(acc.len(), #nvt);),
+            vec![
+                factor_block(
+                    &r,
+                    &factor_pattern(&velocity_parents(model)),
+                    quote!(let o = l; assert_eq!(o.len(), #nn);),
+                ),
+                StoreBlock {
+                    setup: quote!(let o = acc;),
+                    stores: dense_stores(&r.acc, &o),
+                },
+            ],
+        ),
+    );
     out.extend(factorization_functions(model));
     out
 }
@@ -386,18 +419,11 @@ fn stage_function(model: &Model, r: &Recorded, q_check: &TokenStream, eta_check:
             setup: quote!(let o = out.m.as_mut_slice(); assert_eq!(o.len(), #nn); o.fill(0.0);),
             stores: symmetric_stores(&r.graph, nv, &r.m, &o),
         },
-        StoreBlock {
-            setup: quote!(let o = out.factors.factors_mut(); assert_eq!(o.len(), #nn);),
-            stores: r
-                .factors
-                .iter()
-                .zip(&pattern)
-                .map(|(id, &i)| {
-                    let i = index(i);
-                    (quote!(o[#i]), *id)
-                })
-                .collect(),
-        },
+        factor_block(
+            r,
+            &pattern,
+            quote!(let o = out.factors.factors_mut(); assert_eq!(o.len(), #nn);),
+        ),
         StoreBlock {
             setup: quote!(let o = out.c.as_mut_slice(); assert_eq!(o.len(), #nvt);),
             stores: dense_stores(&r.c, &o),
@@ -411,6 +437,20 @@ fn stage_function(model: &Model, r: &Recorded, q_check: &TokenStream, eta_check:
         quote!(#q_check #eta_check assert_eq!(out.jacobians.len(), #arms); assert_eq!(out.tip_poses.len(), #arms);),
         outputs,
     )
+}
+
+/// Stores of the tree factors at `pattern` into `o`, bound by `setup`.
+fn factor_block(r: &Recorded, pattern: &[usize], setup: TokenStream) -> StoreBlock {
+    let stores = r
+        .factors
+        .iter()
+        .zip(pattern)
+        .map(|(id, &i)| {
+            let i = index(i);
+            (quote!(o[#i]), *id)
+        })
+        .collect();
+    StoreBlock { setup, stores }
 }
 
 /// Stores of Jb and Jm of every arm into the `TipJacobian` slice `jac`.

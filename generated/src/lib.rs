@@ -11,7 +11,7 @@ use spacearm_core::dynamics::kinematics::Pose;
 use spacearm_core::dynamics::tree_factorization::{TreeFactorization, velocity_parents};
 use spacearm_core::dynamics::{StageOut, stage_in_parts};
 use spacearm_core::nalgebra::{DMatrix, DVector};
-use spacearm_core::{Dynamics, Model, RobotDescription, TipJacobian};
+use spacearm_core::{Dynamics, ForwardDynamics, Model, RobotDescription, TipJacobian};
 
 include!(concat!(env!("OUT_DIR"), "/robots.rs"));
 
@@ -124,6 +124,21 @@ impl Dynamics for GeneratedDynamics {
             return f.solve(x);
         }
         (self.robot.functions.solve_mass_matrix)(f.factors(), x);
+    }
+
+    fn forward_dynamics(
+        &mut self,
+        q: &[f64],
+        eta: &[f64],
+        force: &[f64],
+        work: &mut ForwardDynamics,
+        eta_dot: &mut [f64],
+    ) -> bool {
+        if work.factors().parents() != self.parents.as_slice() {
+            return work.accelerations_in_parts(self, q, eta, force, eta_dot);
+        }
+        (self.robot.functions.forward_dynamics)(q, eta, force, work.factors_mut().factors_mut(), eta_dot);
+        work.factors().is_positive_definite()
     }
 
     fn stage(&mut self, q: &[f64], eta: &[f64], out: &mut StageOut<'_>) -> bool {

@@ -34,7 +34,9 @@ impl ForwardDynamics {
     }
 
     /// eta' = M(q)^-1 (force - C(q, eta)), with `force` = [F0; T0; tau] in
-    /// base-frame components. Returns `false` if M is not positive definite.
+    /// base-frame components, by the backend's
+    /// [`Dynamics::forward_dynamics`]. Returns `false` if M is not positive
+    /// definite.
     pub fn accelerations(
         &mut self,
         dynamics: &mut dyn Dynamics,
@@ -42,6 +44,20 @@ impl ForwardDynamics {
         eta: &[f64],
         force: &[f64],
         eta_dot: &mut DVector<f64>,
+    ) -> bool {
+        dynamics.forward_dynamics(q, eta, force, self, eta_dot.as_mut_slice())
+    }
+
+    /// [`accelerations`](Self::accelerations) by the backend's separate
+    /// functions: M, C, the factorisation, the solve (the default of
+    /// [`Dynamics::forward_dynamics`], and a backend's fallback).
+    pub fn accelerations_in_parts<D: Dynamics + ?Sized>(
+        &mut self,
+        dynamics: &mut D,
+        q: &[f64],
+        eta: &[f64],
+        force: &[f64],
+        eta_dot: &mut [f64],
     ) -> bool {
         dynamics.mass_matrix(q, &mut self.m);
         dynamics.bias(q, eta, &mut self.c);
@@ -51,23 +67,18 @@ impl ForwardDynamics {
         if !dynamics.factor_mass_matrix(&self.m, &mut self.factors) {
             return false;
         }
-        dynamics.solve_mass_matrix(&self.factors, eta_dot.as_mut_slice());
+        dynamics.solve_mass_matrix(&self.factors, eta_dot);
         true
-    }
-
-    /// M of the last evaluation.
-    pub fn mass_matrix(&self) -> &DMatrix<f64> {
-        &self.m
-    }
-
-    /// C of the last evaluation.
-    pub fn bias(&self) -> &DVector<f64> {
-        &self.c
     }
 
     /// The factors of the last M: solve further right-hand sides with them.
     pub fn factors(&self) -> &TreeFactorization {
         &self.factors
+    }
+
+    /// The factor buffer, for a backend that computes the factors itself.
+    pub fn factors_mut(&mut self) -> &mut TreeFactorization {
+        &mut self.factors
     }
 }
 

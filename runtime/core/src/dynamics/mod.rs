@@ -4,9 +4,11 @@
 //! generator, plus the [`Dynamics`] interface both backends implement.
 
 pub mod bias;
+pub mod crba;
 mod forward;
 mod generic;
 pub mod jacobian;
+pub mod joint_transform;
 pub mod kinematics;
 pub mod mass_matrix;
 pub mod mass_matrix_derivative;
@@ -111,6 +113,21 @@ pub trait Dynamics: Send {
     /// [`factor_mass_matrix`](Self::factor_mass_matrix) of the same backend.
     fn solve_mass_matrix(&mut self, f: &TreeFactorization, x: &mut [f64]) {
         f.solve(x);
+    }
+
+    /// eta' = M(q)^-1 (force - C(q, eta)) into `eta_dot`, with the factors
+    /// of M left in `work` (solve further right-hand sides with them). The
+    /// generated backend evaluates one fused function; the default calls
+    /// the separate ones. Returns `false` if M is not positive definite.
+    fn forward_dynamics(
+        &mut self,
+        q: &[f64],
+        eta: &[f64],
+        force: &[f64],
+        work: &mut ForwardDynamics,
+        eta_dot: &mut [f64],
+    ) -> bool {
+        work.accelerations_in_parts(self, q, eta, force, eta_dot)
     }
 
     /// M, its factorisation, C, the tip Jacobians and the tip poses at

@@ -65,10 +65,11 @@
 //! coefficient M(q) (inverse_dynamics(q, 0, e_i) is column i of M), and its
 //! value at eta' = 0 is C(q, eta); [`Rnea::bias`] computes only that.
 
+use super::joint_transform::{to_child, to_parent};
 use super::spatial_ops::{Spatial, cross_force, flat, inertia_mul};
-use crate::model::{Frame, Model};
+use crate::model::Model;
 use crate::scalar::Scalar;
-use crate::spatial::{BodyInertia, Vec3, add, cross, mconst, mul_mtv, mul_mv, vconst};
+use crate::spatial::{BodyInertia, Vec3, add};
 
 /// The RNEA workspace: per-link sines and cosines, twists, accelerations and
 /// forces, sized once for a model.
@@ -195,33 +196,6 @@ fn velocity_product<S: Scalar>(v: &Spatial<S>, qd: S) -> Spatial<S> {
     let o = S::zero();
     let planar = |u: &Vec3<S>| [qd * u[1], -(qd * u[0]), o];
     [planar(&v[0]), planar(&v[1])]
-}
-
-/// `Rz(q)^T u` from `(sin q, cos q)`.
-fn rz_t<S: Scalar>((s, c): (S, S), u: Vec3<S>) -> Vec3<S> {
-    [c * u[0] + s * u[1], c * u[1] - s * u[0], u[2]]
-}
-
-/// `Rz(q) u` from `(sin q, cos q)`.
-fn rz<S: Scalar>((s, c): (S, S), u: Vec3<S>) -> Vec3<S> {
-    [c * u[0] - s * u[1], s * u[0] + c * u[1], u[2]]
-}
-
-/// Motion transform parent -> link: `[E^T (v + w x r); E^T w]`, `E = C Rz(q)`.
-fn to_child<S: Scalar>(joint: &Frame, sc: (S, S), m: &Spatial<S>) -> Spatial<S> {
-    let c = mconst(joint.rotation);
-    let r = vconst(joint.origin);
-    let v = add(m[0], cross(m[1], r));
-    [rz_t(sc, mul_mtv(&c, v)), rz_t(sc, mul_mtv(&c, m[1]))]
-}
-
-/// Force transform link -> parent: `[E f; E n + r x E f]`, `E = C Rz(q)`.
-fn to_parent<S: Scalar>(joint: &Frame, sc: (S, S), f: &Spatial<S>) -> Spatial<S> {
-    let c = mconst(joint.rotation);
-    let r = vconst(joint.origin);
-    let lin = mul_mv(&c, rz(sc, f[0]));
-    let ang = add(mul_mv(&c, rz(sc, f[1])), cross(r, lin));
-    [lin, ang]
 }
 
 fn add6<S: Scalar>(a: &Spatial<S>, b: &Spatial<S>) -> Spatial<S> {
