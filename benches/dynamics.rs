@@ -1,5 +1,7 @@
-//! Dynamics of `robots/two_arm_6dof.yaml` (18 DOF with the base), one
-//! criterion group per quantity, three implementations side by side:
+//! Dynamics of `robots/two_arm_6dof.yaml` (18 DOF with the base) and
+//! `robots/three_arm_mixed.yaml` (a second layout, suffixed
+//! `/three_arm_mixed`), one criterion group per quantity, three
+//! implementations side by side:
 //!
 //! - `generated`: the code generated at build time (`spacearm_generated`),
 //! - `generic`: the explicit model evaluated at run time (`spacearm_runtime`),
@@ -49,7 +51,13 @@ use spacearm_generated::GeneratedDynamics;
 use spacearm_runtime::nalgebra::{DMatrix, DVector};
 use spacearm_runtime::{Dynamics, ForwardDynamics, GenericDynamics, Model, RobotDescription, TipJacobian};
 
-const ROBOT: &str = "robots/two_arm_6dof.yaml";
+/// The robots timed, with the suffix of their function names: the first
+/// keeps the plain names (`mass_matrix/generated`, ...), the others add
+/// their own (`mass_matrix/generated/three_arm_mixed`, ...).
+const ROBOTS: [(&str, &str); 2] = [
+    ("robots/two_arm_6dof.yaml", ""),
+    ("robots/three_arm_mixed.yaml", "three_arm_mixed"),
+];
 /// States cycled through by every benchmark.
 const STATES: usize = 8;
 /// dynibo's gravity, m/s^2 along world -z (compiled in, not configurable).
@@ -99,8 +107,8 @@ fn twist(angular: &[f64], linear: &[f64]) -> Twist {
 }
 
 impl Setup {
-    fn new() -> Self {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(ROBOT);
+    fn new(robot: &str) -> Self {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(robot);
         let desc = RobotDescription::from_file(&path).expect("valid description");
         let model = Model::new(&desc);
         let (n, nv) = (model.dof(), model.nv());
@@ -166,7 +174,7 @@ impl Setup {
     }
 
     fn generated(&self) -> GeneratedDynamics {
-        GeneratedDynamics::new(&self.desc).expect("two_arm_6dof is built in")
+        GeneratedDynamics::new(&self.desc).expect("the robots of robots/ are built in")
     }
 
     fn generic(&self) -> GenericDynamics {
@@ -302,7 +310,22 @@ fn next(i: &mut usize) -> usize {
 }
 
 fn benches(c: &mut Criterion) {
-    let mut s = Setup::new();
+    for (robot, label) in ROBOTS {
+        bench_robot(c, robot, label);
+    }
+}
+
+/// The function name `kind` of a robot with suffix `label`.
+fn id(kind: &str, label: &str) -> String {
+    if label.is_empty() {
+        kind.to_string()
+    } else {
+        format!("{kind}/{label}")
+    }
+}
+
+fn bench_robot(c: &mut Criterion, robot: &str, label: &str) {
+    let mut s = Setup::new(robot);
     check_agreement(&mut s);
     let nv = s.nv;
     let n = nv - 6;
@@ -320,21 +343,21 @@ fn benches(c: &mut Criterion) {
         let mut m = DMatrix::zeros(nv, nv);
         let mut m_d = vec![0.0; nv * nv];
         let mut i = 0;
-        g.bench_function("generated", |b| {
+        g.bench_function(id("generated", label), |b| {
             b.iter(|| {
                 let st = &states[next(&mut i)];
                 gen_.mass_matrix(black_box(&st.q), &mut m);
                 black_box(&mut m);
             })
         });
-        g.bench_function("generic", |b| {
+        g.bench_function(id("generic", label), |b| {
             b.iter(|| {
                 let st = &states[next(&mut i)];
                 gnc.mass_matrix(black_box(&st.q), &mut m);
                 black_box(&mut m);
             })
         });
-        g.bench_function("dynibo", |b| {
+        g.bench_function(id("dynibo", label), |b| {
             b.iter(|| {
                 let st = &states[next(&mut i)];
                 dynibo
@@ -351,14 +374,14 @@ fn benches(c: &mut Criterion) {
         let mut g = c.benchmark_group("mass_matrix_derivatives");
         let mut dm = vec![DMatrix::zeros(nv, nv); n];
         let mut i = 0;
-        g.bench_function("generated", |b| {
+        g.bench_function(id("generated", label), |b| {
             b.iter(|| {
                 let st = &states[next(&mut i)];
                 gen_.mass_matrix_derivatives(black_box(&st.q), &mut dm);
                 black_box(&mut dm);
             })
         });
-        g.bench_function("generic", |b| {
+        g.bench_function(id("generic", label), |b| {
             b.iter(|| {
                 let st = &states[next(&mut i)];
                 gnc.mass_matrix_derivatives(black_box(&st.q), &mut dm);
@@ -373,21 +396,21 @@ fn benches(c: &mut Criterion) {
         let mut cv = DVector::zeros(nv);
         let mut c_d = vec![0.0; nv];
         let mut i = 0;
-        g.bench_function("generated", |b| {
+        g.bench_function(id("generated", label), |b| {
             b.iter(|| {
                 let st = &states[next(&mut i)];
                 gen_.bias(black_box(&st.q), black_box(&st.eta), &mut cv);
                 black_box(&mut cv);
             })
         });
-        g.bench_function("generic", |b| {
+        g.bench_function(id("generic", label), |b| {
             b.iter(|| {
                 let st = &states[next(&mut i)];
                 gnc.bias(black_box(&st.q), black_box(&st.eta), &mut cv);
                 black_box(&mut cv);
             })
         });
-        g.bench_function("dynibo", |b| {
+        g.bench_function(id("dynibo", label), |b| {
             b.iter(|| {
                 let st = &states[next(&mut i)];
                 dynibo
@@ -409,21 +432,21 @@ fn benches(c: &mut Criterion) {
         let mut jac = TipJacobian::for_model(&model);
         let mut j_d = vec![vec![0.0; 6 * nv]; tips.len()];
         let mut i = 0;
-        g.bench_function("generated", |b| {
+        g.bench_function(id("generated", label), |b| {
             b.iter(|| {
                 let st = &states[next(&mut i)];
                 gen_.tip_jacobians(black_box(&st.q), &mut jac);
                 black_box(&mut jac);
             })
         });
-        g.bench_function("generic", |b| {
+        g.bench_function(id("generic", label), |b| {
             b.iter(|| {
                 let st = &states[next(&mut i)];
                 gnc.tip_jacobians(black_box(&st.q), &mut jac);
                 black_box(&mut jac);
             })
         });
-        g.bench_function("dynibo", |b| {
+        g.bench_function(id("dynibo", label), |b| {
             b.iter(|| {
                 let st = &states[next(&mut i)];
                 for (tip, out) in tips.iter().zip(j_d.iter_mut()) {
@@ -443,7 +466,7 @@ fn benches(c: &mut Criterion) {
         let mut acc = DVector::zeros(nv);
         let mut acc_d = vec![0.0; nv];
         let mut i = 0;
-        g.bench_function("generated", |b| {
+        g.bench_function(id("generated", label), |b| {
             b.iter(|| {
                 let st = &states[next(&mut i)];
                 let ok = fd.accelerations(
@@ -456,7 +479,7 @@ fn benches(c: &mut Criterion) {
                 black_box((ok, &mut acc));
             })
         });
-        g.bench_function("generic", |b| {
+        g.bench_function(id("generic", label), |b| {
             b.iter(|| {
                 let st = &states[next(&mut i)];
                 let ok = fd.accelerations(
@@ -469,7 +492,7 @@ fn benches(c: &mut Criterion) {
                 black_box((ok, &mut acc));
             })
         });
-        g.bench_function("dynibo", |b| {
+        g.bench_function(id("dynibo", label), |b| {
             b.iter(|| {
                 let st = &states[next(&mut i)];
                 dynibo

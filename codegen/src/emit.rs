@@ -18,6 +18,8 @@ pub struct OpCounts {
     /// Additions and subtractions.
     pub adds: usize,
     pub muls: usize,
+    /// Fused multiply-adds (a product feeding a single sum): two flops each.
+    pub fmas: usize,
     pub divs: usize,
     /// Negations (free in practice: folded into the consumer by LLVM).
     pub negs: usize,
@@ -26,9 +28,14 @@ pub struct OpCounts {
 }
 
 impl OpCounts {
-    /// Floating-point operations: adds + muls + divs.
+    /// Floating-point operations: adds + muls + divs + 2 fmas.
     pub fn flops(&self) -> usize {
-        self.adds + self.muls + self.divs
+        self.adds + self.muls + self.divs + 2 * self.fmas
+    }
+
+    /// Arithmetic instructions: adds + muls + divs + fmas.
+    pub fn instructions(&self) -> usize {
+        self.adds + self.muls + self.divs + self.fmas
     }
 }
 
@@ -36,9 +43,10 @@ impl fmt::Display for OpCounts {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "{} add, {} mul, {} div, {} neg, {} sin_cos ({} flops)",
+            "{} add, {} mul, {} fma, {} div, {} neg, {} sin_cos ({} flops)",
             self.adds,
             self.muls,
+            self.fmas,
             self.divs,
             self.negs,
             self.sin_cos,
@@ -85,11 +93,13 @@ struct Names<'a> {
     temps: Vec<u32>,
     /// Ordinal of each argument whose sine or cosine is taken.
     trig: Vec<u32>,
+    /// Products folded into the one sum that uses them (not emitted alone).
+    fused: Vec<bool>,
 }
 
 impl<'a> Names<'a> {
     /// Numbers the live nodes of `graph` in graph (= emission) order.
-    fn new(graph: &'a Graph, live: &[bool], var: VarNames<'a>) -> Self {
+    fn new(graph: &'a Graph, live: &[bool], fused: Vec<bool>, var: VarNames<'a>) -> Self {
         let n = graph.nodes().len();
         let (mut temps, mut trig) = (vec![u32::MAX; n], vec![u32::MAX; n]);
         let (mut nt, mut ns) = (0, 0);
@@ -99,6 +109,7 @@ impl<'a> Names<'a> {
             }
             match *node {
                 Node::Const(_) | Node::Var(_) => {}
+                _ if fused[i] => {}
                 Node::Sin(a) | Node::Cos(a) => {
                     if trig[a.0 as usize] == u32::MAX {
                         trig[a.0 as usize] = ns;
@@ -116,6 +127,7 @@ impl<'a> Names<'a> {
             var,
             temps,
             trig,
+            fused,
         }
     }
 
@@ -147,11 +159,12 @@ impl<'a> Names<'a> {
 pub fn emit(graph: &Graph, f: &Function, var: VarNames) -> Emitted {
     let roots: Vec<Id> = f.outputs.iter().flat_map(|b| b.stores.iter().map(|s| s.1)).collect();
     let live = reachable(graph, &roots);
-    let names = Names::new(graph, &live, var);
+    let fused = fused_products(graph, &live, &roots);
+    let names = Names::new(graph, &live, fused, var);
     let mut ops = OpCounts::default();
     let (mut lets, hoisted) = hoisted_trig(&names, &live, &mut ops);
     for (i, node) in graph.nodes().iter().enumerate() {
-        if !live[i] || hoisted[i] {
+        if !live[i] || hoisted[i] || names.fused[i] {
             continue;
         }
         if let Some(stmt) = statement(&names, Id(i as u32), *node, &live, &mut ops) {
@@ -210,6 +223,34 @@ fn hoisted_trig(names: &Names, live: &[bool], ops: &mut OpCounts) -> (Vec<TokenS
     (stmts, hoisted)
 }
 
+/// The products that feed exactly one live node, a sum or difference, and
+/// nothing else (no store): each becomes one fused multiply-add with its
+/// sum. A sum takes at most one of its operands' products.
+fn fused_products(graph: &Graph, live: &[bool], roots: &[Id]) -> Vec<bool> {
+    let nodes = graph.nodes();
+    let mut uses = vec![0u32; nodes.len()];
+    for r in roots {
+        uses[r.0 as usize] += 2;
+    }
+    for (i, n) in nodes.iter().enumerate() {
+        if live[i] {
+            for c in children(*n) {
+                uses[c.0 as usize] += 1;
+            }
+        }
+    }
+    let mut fused = vec![false; nodes.len()];
+    for (i, n) in nodes.iter().enumerate() {
+        if let (true, Node::Add(a, b) | Node::Sub(a, b)) = (live[i], *n) {
+            let single = |x: Id| uses[x.0 as usize] == 1 && matches!(nodes[x.0 as usize], Node::Mul(..));
+            if let Some(p) = [a, b].into_iter().find(|&x| single(x) && !fused[x.0 as usize]) {
+                fused[p.0 as usize] = true;
+            }
+        }
+    }
+    fused
+}
+
 fn reachable(graph: &Graph, roots: &[Id]) -> Vec<bool> {
     let mut live = vec![false; graph.nodes().len()];
     for r in roots {
@@ -245,11 +286,31 @@ fn literal(v: f64) -> TokenStream {
     }
 }
 
+/// `x y + z` with the product `p = x y` fused: `mul_add(x, y, z)`, or
+/// with `negate`, `mul_add(-x, y, z)` = `z - x y`.
+fn fused(names: &Names, p: Id, z: TokenStream, negate: bool, ops: &mut OpCounts) -> TokenStream {
+    let Node::Mul(x, y) = names.graph.node(p) else {
+        unreachable!("only products are fused")
+    };
+    ops.fmas += 1;
+    let (x, y) = (names.operand(x), names.operand(y));
+    let x = if negate { quote!(-#x) } else { x };
+    quote!(spacearm_core::scalar::mul_add(#x, #y, #z))
+}
+
 fn statement(names: &Names, id: Id, node: Node, live: &[bool], ops: &mut OpCounts) -> Option<TokenStream> {
     let o = |x: Id| names.operand(x);
     let t = names.temp(id);
+    let is_fused = |x: Id| names.fused[x.0 as usize];
     let expr = match node {
         Node::Const(_) | Node::Var(_) => return None,
+        Node::Add(a, b) if is_fused(a) => fused(names, a, o(b), false, ops),
+        Node::Add(a, b) if is_fused(b) => fused(names, b, o(a), false, ops),
+        Node::Sub(a, b) if is_fused(b) => fused(names, b, o(a), true, ops),
+        Node::Sub(a, b) if is_fused(a) => {
+            let b = o(b);
+            fused(names, a, quote!(-#b), false, ops)
+        }
         Node::Add(a, b) => {
             ops.adds += 1;
             let (a, b) = (o(a), o(b));

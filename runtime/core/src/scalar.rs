@@ -47,3 +47,15 @@ impl Scalar for f64 {
         f64::sin_cos(self)
     }
 }
+
+/// `a b + c`, as one fused multiply-add where the build's CPU has one (one
+/// rounding; the generated code uses it wherever a product feeds a single
+/// sum), else as a product and a sum.
+#[inline(always)]
+pub fn mul_add(a: f64, b: f64, c: f64) -> f64 {
+    if cfg!(target_feature = "fma") {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
+    }
+}
