@@ -63,12 +63,20 @@ pub fn solve_in_place<S: Scalar>(parent: &[usize], h: &[S], x: &mut [S]) {
         *xi = *xi * h[i + i * nv];
     }
     for i in 0..nv {
-        let mut j = parent[i];
-        while j != ROOT {
-            x[i] = x[i] - h[i + j * nv] * x[j];
-            j = parent[j];
-        }
+        subtract_ancestors(parent, h, x, i, parent[i]);
     }
+}
+
+/// `x[i] -= L_ij x[j]` for `j` and every ancestor of `j`, root first: the
+/// last term is then the parent's, the one that becomes final last, so the
+/// chain of each `x[i]` waits for it only once (the critical path of the
+/// unrolled solve grows with the depth, not with its square).
+fn subtract_ancestors<S: Scalar>(parent: &[usize], h: &[S], x: &mut [S], i: usize, j: usize) {
+    if j == ROOT {
+        return;
+    }
+    subtract_ancestors(parent, h, x, i, parent[j]);
+    x[i] = x[i] - h[i + j * parent.len()] * x[j];
 }
 
 /// Factorisation workspace: the parent array and the factors.
