@@ -127,14 +127,23 @@ fn index(i: usize) -> TokenStream {
     quote!(#lit)
 }
 
-/// Stores of a symmetric column-major matrix from its upper triangle, only
-/// where the entry is not a zero constant (the caller zeroes `o` first).
-fn symmetric_stores(graph: &Graph, nv: usize, ids: &[Id], out: &TokenStream) -> Vec<(TokenStream, Id)> {
+/// How a symmetric matrix's structural zeros are written.
+#[derive(Clone, Copy, PartialEq)]
+enum Zeros {
+    /// One store each (for a mostly non-zero matrix such as M).
+    Stored,
+    /// Skipped: the caller zeroes the whole matrix first (for a mostly zero
+    /// matrix such as dM/dq_k).
+    Filled,
+}
+
+/// Stores of a symmetric column-major matrix from its upper triangle.
+fn symmetric_stores(graph: &Graph, nv: usize, ids: &[Id], out: &TokenStream, zeros: Zeros) -> Vec<(TokenStream, Id)> {
     let mut stores = Vec::new();
     for j in 0..nv {
         for i in 0..=j {
             let id = ids[i + j * nv];
-            if graph.constant_value(id) == Some(0.0) {
+            if zeros == Zeros::Filled && graph.constant_value(id) == Some(0.0) {
                 continue;
             }
             let (a, b) = (index(i + j * nv), index(j + i * nv));
@@ -295,8 +304,8 @@ pub fn functions(model: &Model) -> Vec<GeneratedFunction> {
             None,
             quote!(#q_check assert_eq!(m.len(), #nn);),
             vec![StoreBlock {
-                setup: quote!(let o = m; o.fill(0.0);),
-                stores: symmetric_stores(&r.graph, nv, &r.m, &o),
+                setup: quote!(let o = m;),
+                stores: symmetric_stores(&r.graph, nv, &r.m, &o, Zeros::Stored),
             }],
         ),
     );
@@ -310,7 +319,7 @@ pub fn functions(model: &Model) -> Vec<GeneratedFunction> {
                 let local = index(local);
                 StoreBlock {
                     setup: quote!(let o = dm[#local].as_mut_slice(); assert_eq!(o.len(), #nn); o.fill(0.0);),
-                    stores: symmetric_stores(&r.graph, nv, &r.dm[k], &o),
+                    stores: symmetric_stores(&r.graph, nv, &r.dm[k], &o, Zeros::Filled),
                 }
             })
             .collect();
@@ -416,8 +425,8 @@ fn stage_function(model: &Model, r: &Recorded, q_check: &TokenStream, eta_check:
     let pattern = factor_pattern(&velocity_parents(model));
     let mut outputs = vec![
         StoreBlock {
-            setup: quote!(let o = out.m.as_mut_slice(); assert_eq!(o.len(), #nn); o.fill(0.0);),
-            stores: symmetric_stores(&r.graph, nv, &r.m, &o),
+            setup: quote!(let o = out.m.as_mut_slice(); assert_eq!(o.len(), #nn);),
+            stores: symmetric_stores(&r.graph, nv, &r.m, &o, Zeros::Stored),
         },
         factor_block(
             r,
