@@ -1,15 +1,17 @@
 //! `spacearm simulate`: runs a scenario and writes `state.csv`,
-//! `timeseries.csv` and PNG figures into a folder, with a progress bar
-//! and a summary at the end. A capture (a scenario with a `target`) also
+//! `timeseries.csv`, PNG figures and the 3-D replay `replay.html` into a
+//! folder, with a progress bar and a summary at the end. A capture (a scenario with a `target`) also
 //! writes `summary.json` and the paper's Fig. 6; `--run K --seed S` replays
 //! run K of a Monte-Carlo study with seed S (the parameters the study
 //! draws for that run).
 
+use std::any::Any;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressStyle};
-use spacearm_runtime::capture::{CaptureReport, CaptureRun};
+use spacearm_runtime::capture::target::Handle;
+use spacearm_runtime::capture::{CaptureReport, CaptureRun, CaptureWorld};
 use spacearm_runtime::control::ControlError;
 use spacearm_runtime::scenario::{AnalyticResponse, Rate, Scenario};
 use spacearm_runtime::sim::log::{Row, RowLayout};
@@ -19,11 +21,21 @@ use spacearm_runtime::study;
 use super::CliError;
 use crate::backend::{self, Backend};
 use crate::output::figures::{self, ArmJoints};
+use crate::output::replay::Replay;
 use crate::output::table;
 
 /// Simulate a scenario (YAML: robot, initial state, controller, loads, and
 /// for a capture target, grasp, base control; see docs/simulation.md) and
-/// write time series (CSV), plots (PNG) and, for a capture, summary.json.
+/// write time series (CSV), plots (PNG), a 3-D replay and, for a capture,
+/// summary.json.
+///
+/// Written into the output folder: state.csv (the state at every logged
+/// step), timeseries.csv (tips, wrenches, torques, jets, momentum; a
+/// capture adds the target), PNG plots (a capture adds fig6.png and
+/// summary.json), and replay.html: a self-contained 3-D replay (base,
+/// arms, hands, tip trails, target and handles, jet pulses; play, pause,
+/// time slider, speed, orbiting camera) that any browser opens from disk;
+/// `replay.html#t=SECONDS` opens it paused at that time.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Scenario file (with --run and --seed: a Monte-Carlo study file).
@@ -40,18 +52,38 @@ pub struct Args {
     /// The study's seed for --run.
     #[arg(long, value_name = "S", requires = "run")]
     seed: Option<u64>,
+    /// Do not write replay.html (about 2 MB for a 20-s capture).
+    #[arg(long)]
+    no_replay: bool,
 }
 
-/// A sink that records and moves the progress bar.
+/// A sink that records, keeps a capture's handles and moves the progress bar.
 struct Progress<'a> {
     recorder: &'a mut Recorder,
+    handles: Vec<Handle>,
     bar: &'a ProgressBar,
     step: f64,
+}
+
+impl<'a> Progress<'a> {
+    fn new(recorder: &'a mut Recorder, bar: &'a ProgressBar, step: f64) -> Self {
+        Progress {
+            recorder,
+            handles: Vec::new(),
+            bar,
+            step,
+        }
+    }
 }
 
 impl Sink for Progress<'_> {
     fn record(&mut self, sample: &Sample<'_>) {
         self.recorder.record(sample);
+        if self.handles.is_empty()
+            && let Some(world) = (sample.environment as &dyn Any).downcast_ref::<CaptureWorld>()
+        {
+            self.handles = world.handles().to_vec();
+        }
         self.bar.set_position((sample.t / self.step).round() as u64);
     }
 }
@@ -91,6 +123,8 @@ struct Finished {
     /// Why the run stopped before its end ("the run stopped: ...").
     stopped: Option<String>,
     capture: Option<CaptureReport>,
+    /// A capture's handles, target frame.
+    handles: Vec<Handle>,
 }
 
 /// The most memory the in-memory log of one simulation may take.
@@ -120,16 +154,13 @@ fn simulate_plain(s: &Scenario, args: &Args, bar: &ProgressBar) -> Result<Finish
     let mut sim = s.simulation(dynamics).map_err(setup_error)?;
     let analytic = s.analytic_response(&sim);
     let mut recorder = recorder(s, sim.layout())?;
-    let result = sim.run(&mut Progress {
-        recorder: &mut recorder,
-        bar,
-        step: s.step,
-    });
+    let result = sim.run(&mut Progress::new(&mut recorder, bar, s.step));
     Ok(Finished {
         recorder,
         analytic,
         stopped: result.err().map(|e| format!("the run stopped: {e}")),
         capture: None,
+        handles: Vec::new(),
     })
 }
 
@@ -139,16 +170,15 @@ fn simulate_capture(s: &Scenario, args: &Args, bar: &ProgressBar) -> Result<Fini
     let mut run = CaptureRun::new(s, dynamics).map_err(setup_error)?;
     let layout = run.simulation().layout();
     let mut recorder = recorder(s, layout)?;
-    let report = run.run(&mut Progress {
-        recorder: &mut recorder,
-        bar,
-        step: s.step,
-    });
+    let mut progress = Progress::new(&mut recorder, bar, s.step);
+    let report = run.run(&mut progress);
+    let handles = progress.handles;
     Ok(Finished {
         recorder,
         analytic: None,
         stopped: (!report.completed).then(|| report.reason.clone().unwrap_or_default()),
         capture: Some(report),
+        handles,
     })
 }
 
@@ -172,7 +202,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     };
     let wall = start.elapsed();
     bar.finish_and_clear();
-    let files = write_outputs(&dir, &scenario, &finished)?;
+    let files = write_outputs(&dir, &scenario, &finished, !args.no_replay)?;
     let mut text = String::new();
     if let Some(p) = &replayed {
         text += &replay_line(p);
@@ -194,7 +224,7 @@ fn replay_line(p: &study::SampledParameters) -> String {
     format!("replayed run {} of seed {}: {}\n", p.run(), p.seed(), values.join(", "))
 }
 
-fn write_outputs(dir: &Path, scenario: &Scenario, f: &Finished) -> Result<Vec<PathBuf>, CliError> {
+fn write_outputs(dir: &Path, scenario: &Scenario, f: &Finished, replay: bool) -> Result<Vec<PathBuf>, CliError> {
     let io = |p: &Path, e: std::io::Error| CliError::Failure(format!("{}: {e}", p.display()));
     let rec = &f.recorder;
     let mut timeseries = table::timeseries_table(rec, scenario.robot.arms.len(), f.analytic.as_ref());
@@ -229,6 +259,11 @@ fn write_outputs(dir: &Path, scenario: &Scenario, f: &Finished) -> Result<Vec<Pa
     files.extend(
         figures::draw_all(dir, &scenario.name, &timeseries, &arms).map_err(|e| CliError::Failure(e.to_string()))?,
     );
+    if replay {
+        let grasp = f.capture.as_ref().and_then(|r| r.time_to_grasp_s);
+        let page = Replay::new(scenario, rec, &f.handles, grasp);
+        files.push(page.write(dir).map_err(|e| io(&dir.join("replay.html"), e))?);
+    }
     Ok(files)
 }
 

@@ -142,6 +142,11 @@ impl CaptureWorld {
         &self.body
     }
 
+    /// The handles where they really are on the target (target frame), per arm.
+    pub fn handles(&self) -> &[Handle] {
+        &self.handles
+    }
+
     /// When every hand held its handle, if they have.
     pub fn grasp_time(&self) -> Option<f64> {
         match self.phase {
