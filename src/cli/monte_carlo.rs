@@ -38,7 +38,7 @@ pub struct Args {
     /// Which implementation of the dynamics to run.
     #[arg(long, value_enum, default_value_t = Backend::Generated)]
     backend: Backend,
-    /// Run only the i-th of N disjoint slices (the runs k with k % N == i), e.g. one task of a job array; `spacearm merge` combines them.
+    /// Run only the i-th of N disjoint slices (the runs k with k % N == i), e.g. one task of a job array (templates: deploy/slurm/, deploy/k8s/); `spacearm merge` combines them.
     #[arg(long, value_name = "i/N", value_parser = Shard::parse)]
     shard: Option<Shard>,
     /// Continue the study already in the output folder: keep its rows, run the missing ones.
