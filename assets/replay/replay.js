@@ -219,7 +219,7 @@ function frameAt(t) {
 }
 
 // ---------------------------------------------------------------- camera: orbit, pan, zoom
-const orbit = { centre: new THREE.Vector3(), distance: 1, azimuth: -1.05, elevation: 0.5 };
+const orbit = { centre: new THREE.Vector3(), distance: 1, azimuth: -0.45, elevation: 0.75 };
 {
   const box = new THREE.Box3();
   const f = frames[0];
@@ -227,7 +227,7 @@ const orbit = { centre: new THREE.Vector3(), distance: 1, azimuth: -1.05, elevat
   box.expandByScalar(0.5 * scale);
   box.getCenter(orbit.centre);
   const size = box.getSize(new THREE.Vector3()).length();
-  orbit.distance = 0.75 * size / Math.tan(THREE.MathUtils.degToRad(camera.fov / 2));
+  orbit.distance = 0.6 * size / Math.tan(THREE.MathUtils.degToRad(camera.fov / 2));
 }
 
 function placeCamera() {

@@ -259,7 +259,7 @@ fn write_outputs(dir: &Path, scenario: &Scenario, f: &Finished, replay: bool) ->
     files.extend(
         figures::draw_all(dir, &scenario.name, &timeseries, &arms).map_err(|e| CliError::Failure(e.to_string()))?,
     );
-    if replay {
+    if replay && !rec.is_empty() {
         let grasp = f.capture.as_ref().and_then(|r| r.time_to_grasp_s);
         let page = Replay::new(scenario, rec, &f.handles, grasp);
         files.push(page.write(dir).map_err(|e| io(&dir.join("replay.html"), e))?);

@@ -162,7 +162,8 @@ impl Replay {
 fn box_size(mass: f64, i: [f64; 3]) -> [f64; 3] {
     let edge = |k: usize| (6.0 * (i[(k + 1) % 3] + i[(k + 2) % 3] - i[k]) / mass).max(0.0).sqrt();
     let e = [edge(0), edge(1), edge(2)].map(|x| if x.is_finite() { x } else { 0.0 });
-    let floor = (0.1 * e.iter().fold(0.0, |m: f64, &x| m.max(x))).max(if e == [0.0; 3] { 0.1 } else { 0.0 });
+    let longest = e.iter().copied().fold(0.0, f64::max);
+    let floor = if longest > 0.0 { 0.1 * longest } else { 0.1 };
     e.map(|x| round(x.max(floor)))
 }
 
@@ -191,7 +192,7 @@ fn frames(model: &Model, rec: &Recorder, capture: bool) -> Vec<Frame> {
     let mut previous = 0;
     kept.iter()
         .map(|&i| {
-            let jets = strongest_jets(rec, previous.min(i)..=i);
+            let jets = strongest_jets(rec, previous..=i);
             previous = i + 1;
             frame(model, &mut kin, &rec.row(i), capture, jets)
         })
