@@ -190,6 +190,8 @@ struct Workspace {
     qdd: DVector<f64>,
     /// Measured tip wrenches, base-frame components.
     fh_b: Vec<Vector6<f64>>,
+    /// Their generalised force, sum over arms of J^T Fh_b; 6 + n.
+    jt_fh: Vec<f64>,
     /// Desired inertial tip accelerations a_d.
     accel: Vec<Vector6<f64>>,
     /// LU of a square Jh*.
@@ -270,6 +272,7 @@ impl ImpedanceController {
             r: DVector::zeros(k),
             qdd: DVector::zeros(n),
             fh_b: vec![Vector6::zeros(); model.arms.len()],
+            jt_fh: vec![0.0; model.nv()],
             accel: vec![Vector6::zeros(); model.arms.len()],
             lu: (k == n).then(|| Lu::new(k)),
             y: DMatrix::zeros(k, k),
@@ -324,10 +327,7 @@ impl ImpedanceController {
             let dev = TipDeviation::new(&input.references[a], &s.tips[a]);
             let acc = self.desired_acceleration(a, &dev, &input.references[a], &input.tip_wrenches[a]);
             self.ws.accel[a] = acc;
-            let fh = &input.tip_wrenches[a];
-            let (f, n) = (Vector3::new(fh[0], fh[1], fh[2]), Vector3::new(fh[3], fh[4], fh[5]));
-            self.ws.fh_b[a].fixed_rows_mut::<3>(0).copy_from(&(rt * f));
-            self.ws.fh_b[a].fixed_rows_mut::<3>(3).copy_from(&(rt * n));
+            self.ws.fh_b[a] = s.to_base(&input.tip_wrenches[a]);
             let twist = &s.tips[a].twist_base;
             let lin = rt * acc.fixed_rows::<3>(0) - w0.cross(&twist.fixed_rows::<3>(0));
             let ang = rt * acc.fixed_rows::<3>(3) - w0.cross(&twist.fixed_rows::<3>(3));
@@ -366,9 +366,11 @@ impl ImpedanceController {
         ws.jh.copy_from(&ws.jm);
         linalg::mul_add(&mut ws.jh, -1.0, &ws.jb, &ws.x);
         let mut u = Vector6::from_column_slice(&input.base_wrench[..]) - s.c.fixed_rows::<6>(0);
-        for (jac, fh) in s.jacobians.iter().zip(&ws.fh_b) {
-            u += jac.base.tr_mul(fh);
+        ws.jt_fh.fill(0.0);
+        for ((jac, fh), joints) in s.jacobians.iter().zip(&ws.fh_b).zip(&self.joints) {
+            jac.add_transpose_mul(fh, joints.clone(), &mut ws.jt_fh);
         }
+        u += Vector6::from_column_slice(&ws.jt_fh[..6]);
         ws.hb_inv_u = ws.hb_inv * u;
         for (row, r) in ws.r.iter_mut().enumerate() {
             *r -= (0..6).map(|c| ws.jb[(row, c)] * ws.hb_inv_u[c]).sum::<f64>();
@@ -451,11 +453,8 @@ impl ImpedanceController {
             let coupling: f64 = col[..6].iter().zip(y.iter()).map(|(h, y)| h * y).sum();
             *t = inertial + s.c[6 + i] - coupling;
         }
-        for (a, joints) in self.joints.iter().enumerate() {
-            let jac = &s.jacobians[a];
-            for (c, j) in joints.clone().enumerate() {
-                tau[j] -= (0..6).map(|r| jac.joints[(r, c)] * ws.fh_b[a][r]).sum::<f64>();
-            }
+        for (t, g) in tau.iter_mut().zip(&ws.jt_fh[6..]) {
+            *t -= g;
         }
     }
 }
@@ -612,36 +611,15 @@ mod tests {
         let mut force = DVector::zeros(6 + n);
         force.fixed_rows_mut::<6>(0).copy_from_slice(&base_wrench);
         force.rows_mut(6, n).copy_from_slice(&tau);
-        let rt = snap.rotation.transpose();
         for (a, arm) in model.arms.iter().enumerate() {
-            let w = &wrenches[a];
-            let fb = Vector6::from_iterator(
-                (rt * Vector3::new(w[0], w[1], w[2]))
-                    .iter()
-                    .chain((rt * Vector3::new(w[3], w[4], w[5])).iter())
-                    .copied(),
-            );
-            let jac = &snap.jacobians[a];
-            let gb = jac.base.transpose() * fb;
-            for i in 0..6 {
-                force[i] += gb[i];
-            }
-            for (c, j) in arm.joints.clone().enumerate() {
-                force[6 + j] += (0..6).map(|r| jac.joints[(r, c)] * fb[r]).sum::<f64>();
-            }
+            snap.jacobians[a].add_transpose_mul(&snap.to_base(&wrenches[a]), arm.joints.clone(), force.as_mut_slice());
         }
         let mut fd = ForwardDynamics::new(6 + n);
         let mut eta_dot = DVector::zeros(6 + n);
         assert!(fd.accelerations(&mut dynamics, &q, &eta, force.as_slice(), &mut eta_dot));
         let w0 = snap.w0();
         for (a, arm) in model.arms.iter().enumerate() {
-            let jac = &snap.jacobians[a];
-            let mut j_eta_dot = jac.base * eta_dot.fixed_rows::<6>(0);
-            for (c, j) in arm.joints.clone().enumerate() {
-                for r in 0..6 {
-                    j_eta_dot[r] += jac.joints[(r, c)] * eta_dot[6 + j];
-                }
-            }
+            let j_eta_dot = snap.jacobians[a].twist(eta_dot.as_slice(), arm.joints.clone());
             let twist = snap.tips[a].twist_base;
             let bias = Vector6::from_column_slice(&snap.tip_bias[a]);
             let acc_b = j_eta_dot + bias;

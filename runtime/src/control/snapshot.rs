@@ -129,7 +129,7 @@ impl Snapshot {
         );
         let model = dynamics.model();
         for (a, arm) in model.arms.iter().enumerate() {
-            let twist = tip_twist(&self.jacobians[a], eta, arm.joints.clone());
+            let twist = self.jacobians[a].twist(eta, arm.joints.clone());
             let pose = &self.tip_poses[a];
             let p = Vector3::from(pose.origin);
             let rb = Matrix3::from_fn(|i, j| pose.rotation[i][j]);
@@ -143,21 +143,15 @@ impl Snapshot {
         }
     }
 
+    /// An inertial-frame wrench [f; n] in base-frame components (R0^T f, R0^T n).
+    pub fn to_base(&self, w: &[f64; 6]) -> Vector6<f64> {
+        let rt = self.rotation.transpose();
+        let (f, n) = (rt * Vector3::new(w[0], w[1], w[2]), rt * Vector3::new(w[3], w[4], w[5]));
+        Vector6::new(f.x, f.y, f.z, n.x, n.y, n.z)
+    }
+
     /// Evaluates Jdot eta of every tip (needed by the impedance controller).
     pub fn update_bias_accelerations(&mut self, dynamics: &mut dyn Dynamics, q: &[f64]) {
         dynamics.tip_bias_accelerations(q, self.eta.as_slice(), &mut self.tip_bias);
     }
-}
-
-/// J eta of one arm: Jb [v0; w0] + Jm qdot_arm.
-fn tip_twist(jac: &TipJacobian, eta: &[f64], joints: std::ops::Range<usize>) -> Vector6<f64> {
-    let base = Vector6::from_column_slice(&eta[..6]);
-    let mut twist = jac.base * base;
-    for (c, j) in joints.enumerate() {
-        let qd = eta[6 + j];
-        for r in 0..6 {
-            twist[r] += jac.joints[(r, c)] * qd;
-        }
-    }
-    twist
 }

@@ -157,19 +157,8 @@ impl Plant {
         for (j, f) in self.force[6..].iter_mut().enumerate() {
             *f = self.tau[j] + self.loads.joints[j] - s.c[6 + j];
         }
-        let rt = s.rotation.transpose();
         for (a, arm) in self.dynamics.model().arms.iter().enumerate() {
-            let w = &self.loads.tips[a];
-            let f = rt * Vector3::new(w[0], w[1], w[2]);
-            let n = rt * Vector3::new(w[3], w[4], w[5]);
-            let fh = [f.x, f.y, f.z, n.x, n.y, n.z];
-            let jac = &s.jacobians[a];
-            for c in 0..6 {
-                self.force[c] += (0..6).map(|r| jac.base[(r, c)] * fh[r]).sum::<f64>();
-            }
-            for (c, j) in arm.joints.clone().enumerate() {
-                self.force[6 + j] += (0..6).map(|r| jac.joints[(r, c)] * fh[r]).sum::<f64>();
-            }
+            s.jacobians[a].add_transpose_mul(&s.to_base(&self.loads.tips[a]), arm.joints.clone(), &mut self.force);
         }
         if !s.positive_definite {
             return Err(SimError::MassMatrix { t });

@@ -21,7 +21,9 @@ pub use forward::{ForwardDynamics, base_pose_rate};
 pub use generic::GenericDynamics;
 pub use tree_factorization::TreeFactorization;
 
-use nalgebra::{DMatrix, DVector, Matrix6};
+use std::ops::Range;
+
+use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
 
 use crate::model::Model;
 use kinematics::Pose;
@@ -37,6 +39,32 @@ pub struct TipJacobian {
 }
 
 impl TipJacobian {
+    /// J eta = Jb [v0; w0] + Jm qdot_arm: the tip's twist [v_h; w_h],
+    /// base-frame components, for `eta` = [v0; w0; qdot] and the arm's
+    /// `joints` (indices into qdot).
+    pub fn twist(&self, eta: &[f64], joints: Range<usize>) -> Vector6<f64> {
+        let mut twist = self.base * Vector6::from_column_slice(&eta[..6]);
+        for (c, j) in joints.enumerate() {
+            let qd = eta[6 + j];
+            for r in 0..6 {
+                twist[r] += self.joints[(r, c)] * qd;
+            }
+        }
+        twist
+    }
+
+    /// `force += J^T w`: the generalised force [on the base; on the arm's
+    /// `joints`] of a wrench `w` = [f; n] at the tip (base-frame components).
+    pub fn add_transpose_mul(&self, w: &Vector6<f64>, joints: Range<usize>, force: &mut [f64]) {
+        let base = self.base.tr_mul(w);
+        for (f, g) in force[..6].iter_mut().zip(base.iter()) {
+            *f += g;
+        }
+        for (c, j) in joints.enumerate() {
+            force[6 + j] += self.joints.column(c).dot(w);
+        }
+    }
+
     /// Zeroed Jacobians for every arm of `model`.
     pub fn for_model(model: &Model) -> Vec<TipJacobian> {
         model
