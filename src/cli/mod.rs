@@ -5,6 +5,7 @@
 mod check;
 mod codegen;
 mod dynamics;
+mod import;
 mod merge;
 mod monte_carlo;
 mod simulate;
@@ -33,6 +34,7 @@ enum Command {
     Dynamics(dynamics::Args),
     Codegen(codegen::Args),
     Urdf(urdf::Args),
+    Import(import::Args),
     Simulate(simulate::Args),
     MonteCarlo(monte_carlo::Args),
     Merge(merge::Args),
@@ -62,6 +64,7 @@ pub fn run() -> ExitCode {
         Command::Dynamics(a) => dynamics::run(a),
         Command::Codegen(a) => codegen::run(a),
         Command::Urdf(a) => urdf::run(a),
+        Command::Import(a) => import::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::MonteCarlo(a) => monte_carlo::run(a),
         Command::Merge(a) => merge::run(a),
