@@ -176,7 +176,7 @@ fn motions(
 /// `x` as an angle; within `tol` of a multiple of pi/4 it becomes that
 /// multiple exactly (counted).
 fn snap(x: f64, tol: Option<f64>, snapped: &mut usize) -> Angle {
-    let angle = Angle::from(x);
+    let angle = pi_fraction_of(x);
     let Some(tol) = tol else { return angle };
     let k = (x / FRAC_PI_4).round();
     match Angle::pi_fraction(k as i64, 4) {
@@ -186,6 +186,24 @@ fn snap(x: f64, tol: Option<f64>, snapped: &mut usize) -> Angle {
         }
         _ => angle,
     }
+}
+
+/// Denominators tried by [`pi_fraction_of`]: up to 180, the degrees a
+/// description writes as `30deg`.
+const MAX_PI_DENOMINATOR: i64 = 180;
+
+/// `x` as an angle, exact when it is the very `f64` a description computes
+/// for `num/den * pi` (as `spacearm urdf` writes `pi/6` or `30deg`), or
+/// within 2 ulp of a multiple of pi/4 (as the description reads numbers).
+fn pi_fraction_of(x: f64) -> Angle {
+    let angle = Angle::from(x);
+    if angle.is_exact() || x.abs() > 8.0 {
+        return angle;
+    }
+    (1..=MAX_PI_DENOMINATOR)
+        .filter_map(|den| Angle::pi_fraction((x * den as f64 / std::f64::consts::PI).round() as i64, den))
+        .find(|a| a.value() == x)
+        .unwrap_or(angle)
 }
 
 fn free_motion(j: &UrdfJoint, origin: Xform) -> Result<Motion, String> {

@@ -84,16 +84,14 @@ fn merged(names: &[String]) -> String {
 }
 
 fn body(s: &mut String, indent: &str, b: &RigidBody) {
-    let _ = writeln!(s, "{indent}mass: {:?}", b.mass);
+    let _ = writeln!(s, "{indent}mass: {}", num(b.mass));
     let _ = writeln!(s, "{indent}com: {}", vec3(b.com));
     let _ = writeln!(s, "{indent}inertia: {}", inertia(&b.inertia));
 }
 
 fn inertia(i: &Inertia) -> String {
-    format!(
-        "{{ixx: {:?}, iyy: {:?}, izz: {:?}, ixy: {:?}, ixz: {:?}, iyz: {:?}}}",
-        i.ixx, i.iyy, i.izz, i.ixy, i.ixz, i.iyz
-    )
+    let [xx, yy, zz, xy, xz, yz] = [i.ixx, i.iyy, i.izz, i.ixy, i.ixz, i.iyz].map(num);
+    format!("{{ixx: {xx}, iyy: {yy}, izz: {zz}, ixy: {xy}, ixz: {xz}, iyz: {yz}}}")
 }
 
 fn placement(p: &Placement) -> String {
@@ -102,7 +100,12 @@ fn placement(p: &Placement) -> String {
 }
 
 fn vec3(v: [f64; 3]) -> String {
-    format!("[{:?}, {:?}, {:?}]", v[0], v[1], v[2])
+    format!("[{}]", v.map(num).join(", "))
+}
+
+/// Rust's shortest round-trip form, with `-0.0` written as `0.0`.
+fn num(x: f64) -> String {
+    format!("{:?}", x + 0.0)
 }
 
 /// A name as a YAML scalar: plain when it cannot be read as anything but a
