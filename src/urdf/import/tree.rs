@@ -30,13 +30,15 @@ pub struct Built {
     pub base_merged: Vec<String>,
     /// Per arm: the tip link (if the tip is a URDF link) and per link.
     pub arms: Vec<(Option<String>, Vec<LinkOrigin>)>,
-    /// `(joint, value)` of every frozen joint.
-    pub frozen: Vec<(String, String)>,
+    pub frozen: Frozen,
     /// Angles moved to a multiple of pi/4 by `--snap-angles`.
     pub snapped: usize,
     /// Choices the user may want to know about (one line each).
     pub notes: Vec<String>,
 }
+
+/// `(joint, value)` of every frozen joint, the value as text.
+pub type Frozen = Vec<(String, String)>;
 
 /// Where one description link comes from.
 pub struct LinkOrigin {
@@ -77,6 +79,8 @@ struct Body {
     links: Vec<(usize, Xform)>,
 }
 
+/// The description of `urdf`; an error is one line naming the joint, link or
+/// option at fault.
 pub fn build(urdf: &Urdf, opts: &ImportOptions) -> Result<Built, String> {
     let mut snapped = 0;
     let (motions, frozen) = motions(urdf, opts, &mut snapped)?;
@@ -131,11 +135,7 @@ pub fn build(urdf: &Urdf, opts: &ImportOptions) -> Result<Built, String> {
 }
 
 /// Every joint's motion, in document order, with the frozen joints' values.
-fn motions(
-    urdf: &Urdf,
-    opts: &ImportOptions,
-    snapped: &mut usize,
-) -> Result<(Vec<Motion>, Vec<(String, String)>), String> {
+fn motions(urdf: &Urdf, opts: &ImportOptions, snapped: &mut usize) -> Result<(Vec<Motion>, Frozen), String> {
     let mut freeze: HashMap<&str, Option<&str>> = HashMap::new();
     for (joint, value) in &opts.freeze {
         let known = urdf.joints.iter().find(|j| &j.name == joint);
@@ -504,7 +504,7 @@ impl<'a> Tree<'a> {
         };
         if let Some((l, pose)) = chosen {
             used.insert(self.link_name(l).to_string());
-            return Ok((pose_as_tip(&pose), Some(self.link_name(l).to_string()), None));
+            return Ok((pose.placement(), Some(self.link_name(l).to_string()), None));
         }
         let leaves: Vec<&(usize, Xform)> = last
             .links
@@ -513,7 +513,7 @@ impl<'a> Tree<'a> {
             .filter(|(l, _)| self.child_joints[*l].is_empty() && !self.has_mass(*l))
             .collect();
         match leaves[..] {
-            [&(l, pose)] => Ok((pose_as_tip(&pose), Some(self.link_name(l).to_string()), None)),
+            [&(l, pose)] => Ok((pose.placement(), Some(self.link_name(l).to_string()), None)),
             _ => {
                 let why = if leaves.is_empty() {
                     "no massless end link".to_string()
@@ -522,7 +522,7 @@ impl<'a> Tree<'a> {
                     format!("{} massless end links ({})", names.len(), names.join(", "))
                 };
                 Ok((
-                    pose_as_tip(&last.links[0].1),
+                    last.links[0].1.placement(),
                     None,
                     Some(format!(
                         "{why}: the tip is the frame of link '{}' (choose another with --tip LINK)",
@@ -569,11 +569,6 @@ impl<'a> Tree<'a> {
             .map(|(l, _)| self.link_name(*l).to_string())
             .collect()
     }
-}
-
-/// A tip keeps position and orientation.
-fn pose_as_tip(pose: &Xform) -> Placement {
-    pose.placement()
 }
 
 fn rigid_body(m: &Mass) -> RigidBody {
