@@ -463,10 +463,10 @@ impl<'a> Tree<'a> {
                 [next] => (joint, parent_body) = (next, Some(body)),
                 [a, b, ..] => {
                     return Err(format!(
-                        "link '{}' branches: joints '{}' and '{}' both turn, and an arm is a serial chain (freeze one of them)",
-                        self.link_name(self.parent(a)),
+                        "link '{l}' branches: joints '{}' and '{}' both turn, and an arm is a serial chain (freeze one of them, or the joints from the base to '{l}' so that it joins the base)",
                         self.urdf.joints[a].name,
-                        self.urdf.joints[b].name
+                        self.urdf.joints[b].name,
+                        l = self.link_name(self.parent(a)),
                     ));
                 }
             }
