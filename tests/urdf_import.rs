@@ -677,6 +677,12 @@ fn bad_urdfs_are_refused_with_one_line() {
         ),
         (with(vec![]), vec!["--freeze", "nope"], "--freeze nope: no joint 'nope'"),
         (with(vec![]), vec!["--freeze", "j1=abc"], "--freeze j1=abc: invalid angle 'abc'"),
+        (with(vec![]), vec!["--freeze", "j1", "--freeze", "j1=0.1"], "--freeze j1: given twice"),
+        (
+            with(vec![link("c"), joint("j2", "fixed", "b", "c")]),
+            vec!["--freeze", "j2"],
+            "--freeze j2: joint 'j2' is fixed already",
+        ),
         (with(vec![]), vec!["--base", "nope"], "--base nope: no link 'nope'"),
         (with(vec![]), vec!["--base", "b"], "joint 'j1' turns between the root link 'a' and the base link 'b'"),
         (with(vec![]), vec!["--tip", "a"], "--tip a: not a link fixed to the last link of an arm"),

@@ -14,9 +14,10 @@ use super::{CliError, write_output};
 /// from the base to a leaf becomes an arm, and each description link keeps
 /// the name of the URDF link its joint moves. A joint axis other than z
 /// turns that link's frame so the axis becomes z (exactly for +-x, +-y, -z).
-/// Prismatic, floating, planar and mimic joints must be frozen; visual,
-/// collision and limits are ignored. What a description cannot express is
-/// refused with one line naming the joint or link (exit 2).
+/// Prismatic and mimic joints must be frozen (floating and planar joints are
+/// refused); visual, collision and limits are ignored. What a description
+/// cannot express is refused with one line naming the joint or link (exit
+/// 2). The rules in full: docs/urdf.md.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The URDF file.
