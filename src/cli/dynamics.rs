@@ -81,7 +81,13 @@ pub fn json_at(
     let (n, nv) = (desc.dof(), desc.dof() + 6);
     let q = numbers("q", q, n)?;
     let eta = numbers("eta", eta, nv)?;
-    let out = evaluate(dynamics.as_mut(), &q, &eta);
+    json_of(dynamics.as_mut(), &q, &eta)
+}
+
+/// The JSON of `spacearm dynamics` of `dynamics` at (q, eta), which must
+/// have n and 6 + n values; a quantity that overflows is an input error.
+pub fn json_of(dynamics: &mut dyn Dynamics, q: &[f64], eta: &[f64]) -> Result<Value, CliError> {
+    let out = evaluate(dynamics, q, eta);
     match first_non_finite(&out, "") {
         Some(field) => Err(CliError::Input(format!(
             "{field} is not finite at this state (its terms overflow f64): give smaller --q / --eta"

@@ -6,14 +6,14 @@ mod check;
 mod codegen;
 mod dynamics;
 mod merge;
-mod monte_carlo;
-mod simulate;
+pub mod monte_carlo;
+pub mod simulate;
 mod urdf;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-pub use dynamics::json_at;
+pub use dynamics::{json_at, json_of};
 
 use clap::{Parser, Subcommand};
 use spacearm_runtime::RobotDescription;

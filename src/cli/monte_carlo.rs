@@ -22,34 +22,34 @@ use crate::study_plots;
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Study file: a scenario with a `study:` section.
-    scenario: PathBuf,
+    pub scenario: PathBuf,
     /// Runs of the whole study (run indices 0..N).
     #[arg(long)]
-    runs: usize,
+    pub runs: usize,
     /// Seed: run k draws its parameters from (seed, k) only.
     #[arg(long)]
-    seed: u64,
+    pub seed: u64,
     /// Worker threads [default: one per core].
     #[arg(long)]
-    threads: Option<usize>,
+    pub threads: Option<usize>,
     /// Output folder [default: out/<scenario name>_monte_carlo/, with shard_<i>_of_<N>/ under it for a shard].
     #[arg(long)]
-    out: Option<PathBuf>,
+    pub out: Option<PathBuf>,
     /// Which implementation of the dynamics to run.
     #[arg(long, value_enum, default_value_t = Backend::Generated)]
-    backend: Backend,
+    pub backend: Backend,
     /// Run only the i-th of N disjoint slices (the runs k with k % N == i), e.g. one task of a job array; `spacearm merge` combines them.
     #[arg(long, value_name = "i/N", value_parser = Shard::parse)]
-    shard: Option<Shard>,
+    pub shard: Option<Shard>,
     /// Continue the study already in the output folder: keep its rows, run the missing ones.
     #[arg(long)]
-    resume: bool,
+    pub resume: bool,
     /// Wall-time limit of one run, s (overrides `study.limits.wall_s`); a run past it is a failed row with the reason "timeout".
     #[arg(long, value_name = "SECONDS", value_parser = positive_seconds)]
-    run_timeout: Option<f64>,
+    pub run_timeout: Option<f64>,
     /// Step limit of one run (overrides `study.limits.steps`); reproducible, unlike the wall-time limit.
     #[arg(long, value_name = "STEPS", value_parser = clap::value_parser!(u64).range(1..))]
-    max_steps: Option<u64>,
+    pub max_steps: Option<u64>,
 }
 
 fn positive_seconds(s: &str) -> Result<f64, String> {
@@ -99,8 +99,7 @@ fn default_out(study: &Study, path: &Path, shard: Option<Shard>) -> PathBuf {
     }
 }
 
-fn progress_bar(len: usize, done: usize) -> ProgressBar {
-    let bar = ProgressBar::new(len as u64);
+fn progress_style(done: usize) -> ProgressStyle {
     let template = if done > 0 {
         format!(
             "{{spinner}} [{{elapsed_precise}}] {{wide_bar}} {{pos}}/{{len}} runs (+{done} before), {{per_sec}}, ETA {{eta}} {{msg}}"
@@ -108,11 +107,44 @@ fn progress_bar(len: usize, done: usize) -> ProgressBar {
     } else {
         "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} runs, {per_sec}, ETA {eta} {msg}".to_string()
     };
-    bar.set_style(ProgressStyle::with_template(&template).unwrap_or_else(|_| ProgressStyle::default_bar()));
-    bar
+    ProgressStyle::with_template(&template).unwrap_or_else(|_| ProgressStyle::default_bar())
 }
 
-pub fn run(args: Args) -> Result<(), CliError> {
+/// How a study reports its progress.
+pub trait Observer: Sync {
+    /// The study starts `todo` runs; `resumed` were done before.
+    fn start(&self, todo: usize, resumed: usize);
+    /// A run ended (in any order); an error stops the study (the runs under
+    /// way still end and are written).
+    fn finished(&self, row: &Row) -> Result<(), StudyError>;
+}
+
+/// A finished study: its folder has `runs.csv` (sorted), `summary.json`
+/// and `study.json`, but no plots yet.
+pub struct StudyRun {
+    /// The output folder.
+    pub dir: PathBuf,
+    /// The columns of `runs.csv`.
+    pub columns: Columns,
+    /// Every row of the folder (resumed ones too), by run index.
+    pub rows: Vec<Row>,
+    /// The summary (`summary.json`).
+    pub summary: Summary,
+    /// The study's description (`study.json`).
+    pub meta: StudyMeta,
+    /// Worker threads used.
+    pub threads: usize,
+    /// Runs done by this call.
+    pub ran: usize,
+    /// Runs that were in the folder before (resumed).
+    pub resumed: usize,
+    /// Wall time of the runs, s.
+    pub wall_s: f64,
+}
+
+/// Runs the study of `args` into its output folder (`args.out` or the
+/// default one), reporting to `observer`.
+pub fn run_study(args: &Args, observer: &dyn Observer) -> Result<StudyRun, CliError> {
     if args.runs == 0 {
         return Err(CliError::Input("--runs: must be at least 1".into()));
     }
@@ -122,7 +154,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
     let study = Study::from_file(&args.scenario).map_err(study_error)?;
-    let runner = runner(&study, &args)?;
+    let runner = runner(&study, args)?;
     let columns = Columns {
         parameters: study.columns(),
         metrics: runner.metric_names(),
@@ -152,53 +184,95 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .into_iter()
         .filter(|k| !prepared.done.contains(k))
         .collect();
-    let bar = progress_bar(todo.len(), prepared.done.len());
-    let failed = std::sync::atomic::AtomicUsize::new(0);
+    observer.start(todo.len(), prepared.done.len());
     let finished = |row: &Row| {
         prepared.writer.write(row)?;
-        if !row.success {
-            let n = failed.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-            bar.set_message(format!("{n} failed"));
-        }
-        bar.inc(1);
-        Ok(())
+        observer.finished(row)
     };
     let start = Instant::now();
     study::execute(&study, args.seed, &*runner, &columns, &todo, threads, &finished).map_err(study_error)?;
-    let wall = start.elapsed().as_secs_f64();
-    bar.finish_and_clear();
+    let wall_s = start.elapsed().as_secs_f64();
     prepared.writer.sync().map_err(study_error)?;
     let (summary, rows) = output::finish(&dir).map_err(study_error)?;
-    let files = finish_outputs(&dir, &plot_title(&meta.scenario), &columns, &rows, &summary)?;
+    Ok(StudyRun {
+        dir,
+        columns,
+        rows,
+        summary,
+        meta,
+        threads,
+        ran: todo.len(),
+        resumed: prepared.done.len(),
+        wall_s,
+    })
+}
+
+/// The progress bar of `spacearm monte-carlo`.
+struct Bar {
+    bar: ProgressBar,
+    failed: std::sync::atomic::AtomicUsize,
+}
+
+impl Observer for Bar {
+    fn start(&self, todo: usize, resumed: usize) {
+        self.bar.set_length(todo as u64);
+        self.bar.set_style(progress_style(resumed));
+    }
+
+    fn finished(&self, row: &Row) -> Result<(), StudyError> {
+        if !row.success {
+            let n = self.failed.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            self.bar.set_message(format!("{n} failed"));
+        }
+        self.bar.inc(1);
+        Ok(())
+    }
+}
+
+pub fn run(args: Args) -> Result<(), CliError> {
+    let bar = Bar {
+        bar: ProgressBar::new(0),
+        failed: Default::default(),
+    };
+    let done = run_study(&args, &bar)?;
+    bar.bar.finish_and_clear();
+    let files = finish_outputs(
+        &done.dir,
+        &plot_title(&done.meta.scenario),
+        &done.columns,
+        &done.rows,
+        &done.summary,
+    )?;
+    let (wall, threads) = (done.wall_s, done.threads);
     let rate = if wall > 0.0 {
-        todo.len() as f64 / wall * 60.0
+        done.ran as f64 / wall * 60.0
     } else {
         f64::INFINITY
     };
     let head = format!(
         "{}: {} runs{} on {threads} thread{}, {} backend, in {wall:.2} s: {rate:.0} runs/min\n",
-        meta.scenario,
-        todo.len(),
-        if prepared.done.is_empty() {
+        done.meta.scenario,
+        done.ran,
+        if done.resumed == 0 {
             String::new()
         } else {
-            format!(" (+{} resumed)", prepared.done.len())
+            format!(" (+{} resumed)", done.resumed)
         },
         if threads == 1 { "" } else { "s" },
         args.backend,
     );
-    super::write_output(&(head + &report(&summary, &dir, &files)), None)
+    super::write_output(&(head + &report(&done.summary, &done.dir, &files)), None)
 }
 
 /// The plots' title: the study file's stem (the same for a merged study).
-pub(super) fn plot_title(scenario: &str) -> String {
+pub fn plot_title(scenario: &str) -> String {
     Path::new(scenario)
         .file_stem()
         .map_or_else(|| scenario.to_string(), |s| s.to_string_lossy().into_owned())
 }
 
 /// Draws the plots of a finished folder; returns every file of it.
-pub(super) fn finish_outputs(
+pub fn finish_outputs(
     dir: &Path,
     title: &str,
     columns: &Columns,

@@ -19,7 +19,7 @@ use spacearm_runtime::study;
 use super::CliError;
 use crate::backend::{self, Backend};
 use crate::output::figures::{self, ArmJoints};
-use crate::output::table;
+use crate::output::table::{self, Table};
 
 /// Simulate a scenario (YAML: robot, initial state, controller, loads, and
 /// for a capture target, grasp, base control; see docs/simulation.md) and
@@ -42,17 +42,16 @@ pub struct Args {
     seed: Option<u64>,
 }
 
-/// A sink that records and moves the progress bar.
+/// A sink that records and reports the time of each sample.
 struct Progress<'a> {
     recorder: &'a mut Recorder,
-    bar: &'a ProgressBar,
-    step: f64,
+    on_sample: &'a mut dyn FnMut(f64),
 }
 
 impl Sink for Progress<'_> {
     fn record(&mut self, sample: &Sample<'_>) {
         self.recorder.record(sample);
-        self.bar.set_position((sample.t / self.step).round() as u64);
+        (self.on_sample)(sample.t);
     }
 }
 
@@ -85,12 +84,25 @@ fn load(args: &Args) -> Result<(Scenario, Option<study::SampledParameters>), Cli
 }
 
 /// What a run leaves.
-struct Finished {
+pub struct Finished {
     recorder: Recorder,
     analytic: Option<AnalyticResponse>,
     /// Why the run stopped before its end ("the run stopped: ...").
-    stopped: Option<String>,
-    capture: Option<CaptureReport>,
+    pub stopped: Option<String>,
+    /// The capture's metrics (those of `summary.json`), for a capture.
+    pub capture: Option<CaptureReport>,
+}
+
+impl Finished {
+    /// The tables of `state.csv` and `timeseries.csv`.
+    pub fn tables(&self, scenario: &Scenario) -> (Table, Table) {
+        let rec = &self.recorder;
+        let mut timeseries = table::timeseries_table(rec, scenario.robot.arms.len(), self.analytic.as_ref());
+        if scenario.capture.is_some() {
+            table::add_target_columns(&mut timeseries, rec);
+        }
+        (table::state_table(rec), timeseries)
+    }
 }
 
 /// The most memory the in-memory log of one simulation may take.
@@ -115,15 +127,14 @@ fn recorder(s: &Scenario, layout: StateLayout) -> Result<Recorder, CliError> {
 }
 
 /// A scenario without a target.
-fn simulate_plain(s: &Scenario, args: &Args, bar: &ProgressBar) -> Result<Finished, CliError> {
-    let dynamics = backend::dynamics(&s.robot, args.backend).map_err(|e| CliError::Input(e.to_string()))?;
+fn simulate_plain(s: &Scenario, backend: Backend, on_sample: &mut dyn FnMut(f64)) -> Result<Finished, CliError> {
+    let dynamics = backend::dynamics(&s.robot, backend).map_err(|e| CliError::Input(e.to_string()))?;
     let mut sim = s.simulation(dynamics).map_err(setup_error)?;
     let analytic = s.analytic_response(&sim);
     let mut recorder = recorder(s, sim.layout())?;
     let result = sim.run(&mut Progress {
         recorder: &mut recorder,
-        bar,
-        step: s.step,
+        on_sample,
     });
     Ok(Finished {
         recorder,
@@ -134,15 +145,14 @@ fn simulate_plain(s: &Scenario, args: &Args, bar: &ProgressBar) -> Result<Finish
 }
 
 /// A capture: the capture run with its metrics.
-fn simulate_capture(s: &Scenario, args: &Args, bar: &ProgressBar) -> Result<Finished, CliError> {
-    let dynamics = backend::dynamics(&s.robot, args.backend).map_err(|e| CliError::Input(e.to_string()))?;
+fn simulate_capture(s: &Scenario, backend: Backend, on_sample: &mut dyn FnMut(f64)) -> Result<Finished, CliError> {
+    let dynamics = backend::dynamics(&s.robot, backend).map_err(|e| CliError::Input(e.to_string()))?;
     let mut run = CaptureRun::new(s, dynamics).map_err(setup_error)?;
     let layout = run.simulation().layout();
     let mut recorder = recorder(s, layout)?;
     let report = run.run(&mut Progress {
         recorder: &mut recorder,
-        bar,
-        step: s.step,
+        on_sample,
     });
     Ok(Finished {
         recorder,
@@ -160,16 +170,29 @@ fn default_dir(s: &Scenario, args: &Args) -> PathBuf {
     Path::new("out").join(name)
 }
 
+/// Runs `scenario` (a capture if it has a target) on `backend`, calling
+/// `on_sample(t)` after each logged sample. A run that stops early is not
+/// an error: [`Finished::stopped`] says why.
+pub fn run_scenario(
+    scenario: &Scenario,
+    backend: Backend,
+    on_sample: &mut dyn FnMut(f64),
+) -> Result<Finished, CliError> {
+    match scenario.capture {
+        Some(_) => simulate_capture(scenario, backend, on_sample),
+        None => simulate_plain(scenario, backend, on_sample),
+    }
+}
+
 pub fn run(args: Args) -> Result<(), CliError> {
     let (scenario, replayed) = load(&args)?;
     let dir = args.out.clone().unwrap_or_else(|| default_dir(&scenario, &args));
     std::fs::create_dir_all(&dir).map_err(|e| CliError::Failure(format!("{}: {e}", dir.display())))?;
     let bar = progress_bar(scenario.steps());
     let start = Instant::now();
-    let finished = match scenario.capture {
-        Some(_) => simulate_capture(&scenario, &args, &bar)?,
-        None => simulate_plain(&scenario, &args, &bar)?,
-    };
+    let finished = run_scenario(&scenario, args.backend, &mut |t| {
+        bar.set_position((t / scenario.step).round() as u64)
+    })?;
     let wall = start.elapsed();
     bar.finish_and_clear();
     let files = write_outputs(&dir, &scenario, &finished)?;
@@ -194,15 +217,13 @@ fn replay_line(p: &study::SampledParameters) -> String {
     format!("replayed run {} of seed {}: {}\n", p.run(), p.seed(), values.join(", "))
 }
 
-fn write_outputs(dir: &Path, scenario: &Scenario, f: &Finished) -> Result<Vec<PathBuf>, CliError> {
+/// Writes `state.csv`, `timeseries.csv`, `summary.json` (a capture) and the
+/// figures of a finished run into `dir`; returns the files written.
+pub fn write_outputs(dir: &Path, scenario: &Scenario, f: &Finished) -> Result<Vec<PathBuf>, CliError> {
     let io = |p: &Path, e: std::io::Error| CliError::Failure(format!("{}: {e}", p.display()));
-    let rec = &f.recorder;
-    let mut timeseries = table::timeseries_table(rec, scenario.robot.arms.len(), f.analytic.as_ref());
-    if scenario.capture.is_some() {
-        table::add_target_columns(&mut timeseries, rec);
-    }
+    let (state_table, timeseries) = f.tables(scenario);
     let state = dir.join("state.csv");
-    table::state_table(rec).write_csv(&state).map_err(|e| io(&state, e))?;
+    state_table.write_csv(&state).map_err(|e| io(&state, e))?;
     let series = dir.join("timeseries.csv");
     timeseries.write_csv(&series).map_err(|e| io(&series, e))?;
     let mut files = vec![state, series];
