@@ -61,7 +61,7 @@ fn check_vector(name: &str, values: &[f64], len: usize) -> PyResult<()> {
     }
     match values.iter().position(|x| !x.is_finite()) {
         Some(i) => Err(PyValueError::new_err(format!(
-            "{name}: value {} ({}) is not a finite number",
+            "{name}: value {} ('{}') is not a finite number",
             i + 1,
             values[i]
         ))),
@@ -382,11 +382,11 @@ fn monte_carlo<'py>(
         let title = study_cli::plot_title(&done.meta.scenario);
         study_cli::finish_outputs(&done.dir, &title, &done.columns, &done.rows, &done.summary).map_err(py_err)?;
     }
-    let summary: serde_json::Value =
-        serde_json::from_str(&done.summary.to_json()).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    // Python's parser reads the numbers back exactly (serde_json's default one may be 1 ulp off).
+    let summary = py.import("json")?.call_method1("loads", (done.summary.to_json(),))?;
     let result = PyDict::new(py);
     result.set_item("runs", runs_dict(py, &done.columns, &done.rows)?)?;
-    result.set_item("summary", json_to_py(py, &summary, false)?)?;
+    result.set_item("summary", summary)?;
     Ok(result)
 }
 
