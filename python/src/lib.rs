@@ -242,6 +242,14 @@ fn table_dict<'py>(py: Python<'py>, table: &spacearm::output::table::Table) -> P
 }
 
 /// Runs a scenario like `spacearm simulate` (a capture if it has a target).
+///
+/// Returns {"state": {column: array}, "timeseries": {column: array},
+/// "summary": dict}: the columns of state.csv and timeseries.csv (NaN for an
+/// empty cell) and, for a capture, summary.json (else success, completed
+/// and reason). `out` also writes the command's files there. `backend`:
+/// "generated" (default) or "generic". A run that stops early is no
+/// exception: summary["completed"] is False and summary["reason"] says why.
+/// Bad input raises ValueError; Ctrl-C stops the run (KeyboardInterrupt).
 #[pyfunction]
 #[pyo3(signature = (scenario_path, out = None, backend = None))]
 fn simulate<'py>(
@@ -322,6 +330,17 @@ fn runs_dict<'py>(
 }
 
 /// Runs a Monte-Carlo study like `spacearm monte-carlo`.
+///
+/// Runs 0..runs-1 with seed `seed` on `threads` threads (default: one per
+/// core). Returns {"runs": {column: values}, "summary": dict}: the columns
+/// of runs.csv (run: int64, parameters and metrics: float64 with NaN for an
+/// empty cell, success: bool, reason: list of str), so that
+/// pandas.DataFrame(result["runs"]) works, and summary.json. `out` also
+/// writes the command's files there (runs.csv, summary.json, study.json,
+/// plots); `resume=True` continues the study in `out`; `shard="i/N"` runs
+/// the runs k with k % N == i; `run_timeout` (s) and `max_steps` limit one
+/// run. Bad input raises ValueError; Ctrl-C stops the study after the runs
+/// under way (KeyboardInterrupt; with `out`, resume=True continues it).
 #[pyfunction]
 #[pyo3(signature = (study_path, runs, seed, threads = None, out = None, resume = false, shard = None,
     backend = None, run_timeout = None, max_steps = None))]
