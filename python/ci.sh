@@ -27,6 +27,7 @@ fi
 venv="$(mktemp -d)"
 trap 'rm -rf "$venv"' EXIT
 python3 -m venv "$venv"
+export PATH="$venv/bin:$PATH"   # maturin's build backend calls the maturin binary
 "$venv/bin/python" -m pip install -q --disable-pip-version-check maturin pytest numpy pandas matplotlib
 # The venv's maturin (from PyPI) builds the wheel: no second download.
 "$venv/bin/python" -m pip install -q --disable-pip-version-check --no-build-isolation ./python
