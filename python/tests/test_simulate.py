@@ -2,6 +2,7 @@
 
 import json
 import threading
+import time
 import _thread
 
 import numpy as np
@@ -48,11 +49,11 @@ def test_plain_scenario_summary(tmp_path):
 
 
 def long_scenario(tmp_path):
-    """free_drift.yaml running for a day of simulated time (minutes of wall time)."""
+    """free_drift.yaml running for an hour of simulated time (3.6 million steps)."""
     text = (REPO / "scenarios" / "free_drift.yaml").read_text()
     text = text.replace("robot: ../robots/", f"robot: {REPO}/robots/")
-    text = text.replace("duration: 10.0", "duration: 86400.0")
-    text = text.replace("outputs: {decimation: 10}", "outputs: {decimation: 100000}")
+    text = text.replace("duration: 10.0", "duration: 3600.0")
+    text = text.replace("outputs: {decimation: 10}", "outputs: {decimation: 1000}")
     path = tmp_path / "long.yaml"
     path.write_text(text)
     return path
@@ -62,11 +63,13 @@ def test_ctrl_c_stops_a_simulation(tmp_path):
     path = long_scenario(tmp_path)
     timer = threading.Timer(0.5, _thread.interrupt_main)
     timer.start()
+    start = time.monotonic()
     try:
         with pytest.raises(KeyboardInterrupt):
             spacearm.simulate(path)
     finally:
         timer.cancel()
+    assert time.monotonic() - start < 5.0
 
 
 def test_the_gil_is_released(tmp_path):
