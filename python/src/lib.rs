@@ -197,18 +197,24 @@ struct Interrupted;
 /// How often the calling thread looks for Ctrl-C while a worker runs.
 const SIGNAL_POLL: Duration = Duration::from_millis(20);
 
-/// Runs `work` on a worker thread with the GIL released. Every
-/// [`SIGNAL_POLL`] the calling thread runs Python's signal handlers; when
+/// Runs `work` on a worker thread with the GIL released. Until it ends
+/// (which wakes the calling thread), every [`SIGNAL_POLL`] the calling
+/// thread runs Python's signal handlers; when
 /// one raises (Ctrl-C: `KeyboardInterrupt`), the stop flag handed to `work`
 /// is set, the worker is awaited, and the handler's exception is raised.
 fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(&AtomicBool) -> T + Send) -> PyResult<T> {
     let stop = AtomicBool::new(false);
     let (result, signal) = py.detach(|| {
+        let caller = std::thread::current();
         std::thread::scope(|s| {
-            let worker = s.spawn(|| work(&stop));
+            let worker = s.spawn(|| {
+                let value = work(&stop);
+                caller.unpark();
+                value
+            });
             let mut signal = None;
             while !worker.is_finished() {
-                std::thread::sleep(SIGNAL_POLL);
+                std::thread::park_timeout(SIGNAL_POLL);
                 if signal.is_none()
                     && let Err(e) = Python::attach(|py| py.check_signals())
                 {
