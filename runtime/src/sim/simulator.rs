@@ -25,7 +25,7 @@
 //! next instant, applied to the base and fed forward to the impedance law
 //! as Fb.
 
-use nalgebra::{Quaternion, Vector3};
+use nalgebra::Vector3;
 
 use super::integrator::{OdeSystem, Rk4};
 use super::loads::{ControlStep, Environment, ExternalLoads, StageTime};
@@ -33,8 +33,8 @@ use super::log::{Sample, Sink};
 use super::state::{InitialConditions, StateLayout, StateView, normalize_quaternion};
 use crate::control::base::{BaseController, BaseFeedback, BaseReference};
 use crate::control::{ControlError, ControlInput, JointController, Snapshot, TipDeviation, TipReference};
-use crate::dynamics::Dynamics;
 use crate::dynamics::momentum::{base_momentum, inertial_momentum};
+use crate::dynamics::{Dynamics, base_pose_rate};
 use crate::model::Model;
 
 /// When the joint controller is evaluated.
@@ -250,8 +250,11 @@ impl OdeSystem for Plant {
             self.control(at, q, state.extra())?;
         }
         self.accelerations(t)?;
-        let r_dot = self.snapshot.rotation * Vector3::new(eta[0], eta[1], eta[2]);
-        let quat_dot = state.quaternion() * Quaternion::from_imag(Vector3::new(eta[3], eta[4], eta[5])) * 0.5;
+        let (r_dot, quat_dot) = base_pose_rate(
+            &state.quaternion(),
+            &Vector3::new(eta[0], eta[1], eta[2]),
+            &Vector3::new(eta[3], eta[4], eta[5]),
+        );
         robot_rates[StateLayout::R0].copy_from_slice(r_dot.as_slice());
         robot_rates[StateLayout::QUAT].copy_from_slice(&[quat_dot.w, quat_dot.i, quat_dot.j, quat_dot.k]);
         robot_rates[layout.q()].copy_from_slice(&eta[6..]);
