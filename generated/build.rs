@@ -1,7 +1,10 @@
-//! Runs the code generator on every `robots/*.yaml` (or the folder named by
-//! `SPACEARM_ROBOTS_DIR`) and writes `$OUT_DIR/robots.rs`: one module per
-//! robot plus the registry `ROBOTS`. A description error fails the build with
-//! the same message as `spacearm check`.
+//! Runs the code generator on every `robots/*.yaml` and `robots/*.urdf` (or
+//! those of the folder named by `SPACEARM_ROBOTS_DIR`) and writes
+//! `$OUT_DIR/robots.rs`: one module per robot plus the registry `ROBOTS`. A
+//! URDF is imported with the options of its companion file `NAME.import`
+//! (if any), and the registry keeps the imported description's YAML. A
+//! description error fails the build with the same message as `spacearm
+//! check`.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -9,6 +12,7 @@ use std::path::{Path, PathBuf};
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
 use spacearm_codegen::DECLARATIONS;
+use spacearm_core::description::urdf;
 use spacearm_core::{Model, RobotDescription};
 
 fn robots_dir() -> PathBuf {
@@ -24,10 +28,25 @@ fn descriptions(dir: &Path) -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> = fs::read_dir(dir)
         .unwrap_or_else(|e| fail(&format!("{}: cannot read the robots folder: {e}", dir.display())))
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "yaml" || x == "yml"))
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml" || x == "yml" || x == "urdf"))
         .collect();
     files.sort();
     files
+}
+
+/// The description in `path` and its YAML text (a URDF's imported YAML).
+fn read(path: &Path, label: &str) -> (RobotDescription, String) {
+    if path.extension().is_some_and(|x| x == "urdf") {
+        println!("cargo:rerun-if-changed={}", urdf::companion_path(path).display());
+        let text = fs::read_to_string(path).unwrap_or_else(|e| fail(&format!("{label}: {e}")));
+        let imported = urdf::companion_options(path)
+            .and_then(|opts| urdf::import(&text, label, &opts))
+            .unwrap_or_else(|e| fail(&e.to_string()));
+        return (imported.description, imported.yaml);
+    }
+    let yaml = fs::read_to_string(path).unwrap_or_else(|e| fail(&format!("{label}: {e}")));
+    let desc = RobotDescription::from_yaml(&yaml, label).unwrap_or_else(|e| fail(&e.to_string()));
+    (desc, yaml)
 }
 
 fn fail(message: &str) -> ! {
@@ -82,8 +101,7 @@ fn main() {
     for path in descriptions(&dir) {
         println!("cargo:rerun-if-changed={}", path.display());
         let label = format!("robots/{}", path.file_name().unwrap().to_string_lossy());
-        let yaml = fs::read_to_string(&path).unwrap_or_else(|e| fail(&format!("{label}: {e}")));
-        let desc = RobotDescription::from_yaml(&yaml, &label).unwrap_or_else(|e| fail(&e.to_string()));
+        let (desc, yaml) = read(&path, &label);
         let code = spacearm_codegen::generate(&desc, &label);
         entries.push(entry(&desc, &yaml, &label));
         modules.push(code.tokens);

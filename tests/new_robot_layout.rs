@@ -69,11 +69,23 @@ fn robots_copy() -> tempfile::TempDir {
     dir
 }
 
+/// Options of the Panda URDF (its fingers frozen), as a companion file.
+const PANDA_IMPORT: &str = "freeze: {panda_finger_joint1: 0.02, panda_finger_joint2: 0.02}\nname: test_urdf_panda\n";
+
+/// A URDF written by others, with its companion options, beside the descriptions.
+fn add_urdf(dir: &Path) -> PathBuf {
+    let urdf = dir.join("test_urdf_panda.urdf");
+    std::fs::copy(workspace().join("tests/fixtures/urdf/panda.urdf"), &urdf).unwrap();
+    std::fs::write(dir.join("test_urdf_panda.import"), PANDA_IMPORT).unwrap();
+    urdf
+}
+
 #[test]
 fn a_new_description_is_generated_compiled_and_matches_generic() {
     let dir = robots_copy();
     let file = dir.path().join("test_new_layout.yaml");
     std::fs::write(&file, NEW_ROBOT).unwrap();
+    let urdf = add_urdf(dir.path());
     let args = [
         "run",
         "-q",
@@ -92,6 +104,18 @@ fn a_new_description_is_generated_compiled_and_matches_generic() {
     );
     assert!(
         stdout.contains("test_new_layout: largest relative difference"),
+        "{stdout}"
+    );
+    // A URDF in robots/ is built in like a description, and loads from its file.
+    let out = cargo(dir.path(), &[&args[..], &[urdf.to_str().unwrap()]].concat());
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("test_urdf_panda: largest relative difference"),
         "{stdout}"
     );
 

@@ -29,6 +29,15 @@ pub enum DescriptionError {
         /// 1-based column, where the parser gives it.
         column: Option<usize>,
     },
+    /// A URDF could not be imported (the message names the file and the
+    /// joint, link or option).
+    #[error("{message}")]
+    Import {
+        /// The URDF file.
+        file: String,
+        /// The importer's one line (naming the file).
+        message: String,
+    },
     /// The YAML parsed but a value breaks a rule of SPEC section 2.
     #[error("{file}: {field}: {message}")]
     Invalid {
@@ -45,7 +54,10 @@ impl DescriptionError {
     /// The file the error is about.
     pub fn file(&self) -> &str {
         match self {
-            Self::Io { file, .. } | Self::Yaml { file, .. } | Self::Invalid { file, .. } => file,
+            Self::Io { file, .. }
+            | Self::Yaml { file, .. }
+            | Self::Invalid { file, .. }
+            | Self::Import { file, .. } => file,
         }
     }
 

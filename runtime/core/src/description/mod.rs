@@ -10,6 +10,7 @@
 mod angle;
 mod error;
 mod parse;
+pub mod urdf;
 mod validate;
 
 pub use angle::Angle;

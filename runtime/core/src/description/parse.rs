@@ -15,8 +15,18 @@ use serde::de::{self, Deserializer, Visitor};
 use super::{Angle, Arm, DescriptionError, Inertia, Link, Placement, RigidBody, RobotDescription, validate};
 
 impl RobotDescription {
-    /// Reads, parses and validates a description file.
+    /// Reads, parses and validates a description file: YAML, or a URDF
+    /// (`.urdf`, imported with the options of its companion file; see
+    /// [`super::urdf::import_file`]).
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, DescriptionError> {
+        if path.as_ref().extension().is_some_and(|e| e == "urdf") {
+            return super::urdf::import_file(path.as_ref())
+                .map(|i| i.description)
+                .map_err(|e| DescriptionError::Import {
+                    file: path.as_ref().display().to_string(),
+                    message: e.to_string(),
+                });
+        }
         let file = path.as_ref().display().to_string();
         let text = std::fs::read_to_string(path.as_ref()).map_err(|source| DescriptionError::Io {
             file: file.clone(),

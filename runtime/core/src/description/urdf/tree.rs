@@ -16,7 +16,7 @@
 use std::collections::{HashMap, HashSet, VecDeque};
 use std::f64::consts::FRAC_PI_4;
 
-use spacearm_runtime::description::{Angle, Arm, Link, Placement, RigidBody, RobotDescription};
+use crate::description::{Angle, Arm, Link, Placement, RigidBody, RobotDescription};
 
 use super::ImportOptions;
 use super::frame::{self, Mass, Vec3, Xform};

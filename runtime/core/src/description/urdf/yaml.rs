@@ -7,7 +7,7 @@
 
 use std::fmt::Write;
 
-use spacearm_runtime::description::{Angle, Inertia, Placement, RigidBody};
+use crate::description::{Angle, Inertia, Placement, RigidBody};
 
 use super::tree::{Built, LinkOrigin};
 use super::xml::JointKind;

@@ -7,7 +7,7 @@
 //! back unchanged, so a URDF exported from a description imports to the very
 //! same numbers.
 
-use spacearm_runtime::description::{Angle, Inertia, Placement};
+use crate::description::{Angle, Inertia, Placement};
 
 pub type Vec3 = [f64; 3];
 pub type Mat3 = [[f64; 3]; 3];
