@@ -66,3 +66,12 @@ study:
     controller.impedance.stiffness: {apply: scale, log_uniform: {min: 0.5, max: 2.0}}
     controller.impedance.damping: {apply: scale, log_uniform: {min: 0.5, max: 2.0}}
     base_control.rotation.bandwidth: {uniform: {min: 0.6, max: 1.5}}
+  # Time histories kept for every run (runtime/src/study/retain/mod.rs):
+  # the paper's Fig. 6 quantities at 20 Hz, into retained.parquet and
+  # envelopes.png. `runs` may also be failed, {worst: {n, by}} or {sample: n}.
+  retain:
+    signals: [target_rate_deg_s, base_attitude_error_deg,
+              tip1_force_n, tip2_force_n, tip1_torque_nm, tip2_torque_nm,
+              tip1_position_error_m, tip2_position_error_m]
+    every_s: 0.05
+    runs: all

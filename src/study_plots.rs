@@ -14,11 +14,16 @@
 //!   parameter spanning more than a decade (a log-uniform draw) is plotted
 //!   against its log10. The correlation sees monotonic
 //!   effects; the halves' rates in `summary.json` tell the same story in
-//!   plain numbers.
+//!   plain numbers;
+//! - `envelopes.png` (with `study.retain`): a panel per retained signal
+//!   over time, every retained run thin and grey, the failed ones red, and
+//!   over them the median and the 5-95 % band of the runs at each sample
+//!   time (of the runs that reached it).
 
 use std::path::{Path, PathBuf};
 
-use spacearm_runtime::study::stats::{Z95, wilson};
+use spacearm_runtime::study::output::Retained;
+use spacearm_runtime::study::stats::{Z95, percentile, wilson};
 use spacearm_runtime::study::{Columns, Row, Summary};
 
 use crate::output::plots::{Line, Panel, Series, draw};
@@ -27,6 +32,8 @@ use crate::output::plots::{Line, Panel, Series, draw};
 pub const HISTOGRAMS: &str = "histograms.png";
 /// Success rate against the most influential parameters.
 pub const SUCCESS: &str = "success_vs_parameters.png";
+/// The retained signals of the runs over time.
+pub const ENVELOPES: &str = "envelopes.png";
 /// Most bins of a success-rate curve.
 const RATE_BINS: usize = 8;
 /// Runs per bin of a success-rate curve, about (fewer bins for few runs).
@@ -76,6 +83,141 @@ pub fn draw_study(
         files.push(path);
     }
     Ok(files)
+}
+
+/// Draws `envelopes.png` of the retained histories `kept` (none if no run
+/// was retained); `rows` says which runs failed.
+pub fn draw_envelopes(dir: &Path, title: &str, kept: &Retained, rows: &[Row]) -> Result<Option<PathBuf>, String> {
+    if kept.runs.iter().all(|(_, h)| h.t.is_empty()) {
+        return Ok(None);
+    }
+    let failed = |k: usize| rows.binary_search_by_key(&k, |r| r.run).is_ok_and(|i| !rows[i].success);
+    let n_failed = kept.runs.iter().filter(|(k, _)| failed(*k)).count();
+    let panels: Vec<Panel> = kept
+        .spec
+        .signals
+        .iter()
+        .enumerate()
+        .map(|(i, name)| envelope(name, i, kept, &failed, n_failed, i == 0))
+        .collect();
+    let path = dir.join(ENVELOPES);
+    let heading = format!(
+        "{title}: {} retained runs ({n_failed} failed), median and 5-95 % band",
+        kept.runs.len()
+    );
+    draw(&path, &heading, 2, &panels).map_err(|e| e.to_string())?;
+    Ok(Some(path))
+}
+
+/// The panel of signal `i`: runs, failed runs, band and median; with a
+/// legend if `legend` (the first panel's serves them all).
+fn envelope(
+    name: &str,
+    i: usize,
+    kept: &Retained,
+    failed: &dyn Fn(usize) -> bool,
+    n_failed: usize,
+    legend: bool,
+) -> Panel {
+    let longest = kept
+        .runs
+        .iter()
+        .map(|(_, h)| &h.t)
+        .max_by_key(|t| t.len())
+        .cloned()
+        .unwrap_or_default();
+    let (mut low, mut median, mut high) = (Vec::new(), Vec::new(), Vec::new());
+    for j in 0..longest.len() {
+        let mut at: Vec<f64> = kept
+            .runs
+            .iter()
+            .filter_map(|(_, h)| h.values[i].get(j).copied())
+            .filter(|v| v.is_finite())
+            .collect();
+        at.sort_by(f64::total_cmp);
+        low.push(percentile(&at, 0.05));
+        median.push(percentile(&at, 0.5));
+        high.push(percentile(&at, 0.95));
+    }
+    let run = |h: &spacearm_runtime::study::retain::History, line, label: String| Series {
+        name: label,
+        x: h.t.clone(),
+        y: h.values[i].clone(),
+        line,
+    };
+    let named = |s: &str| if legend { s.to_string() } else { String::new() };
+    let mut series = Vec::new();
+    let mut first_ok = legend;
+    for (_, h) in kept.runs.iter().filter(|(k, _)| !failed(*k)) {
+        let label = if first_ok {
+            format!("runs ({})", kept.runs.len() - n_failed)
+        } else {
+            String::new()
+        };
+        first_ok = false;
+        series.push(run(h, Line::Faint, label));
+    }
+    let band_x: Vec<f64> = longest.iter().chain(longest.iter().rev()).copied().collect();
+    let band_y: Vec<f64> = high.iter().chain(low.iter().rev()).copied().collect();
+    series.push(Series {
+        name: named("5-95 % of the runs"),
+        x: band_x,
+        y: band_y,
+        line: Line::Band,
+    });
+    let mut first_failed = legend;
+    for (_, h) in kept.runs.iter().filter(|(k, _)| failed(*k)) {
+        let label = if first_failed {
+            format!("failed ({n_failed})")
+        } else {
+            String::new()
+        };
+        first_failed = false;
+        series.push(run(h, Line::Failed, label));
+    }
+    series.push(Series {
+        name: named("median"),
+        x: longest,
+        y: median,
+        line: Line::Solid,
+    });
+    Panel {
+        title: name.into(),
+        x_label: "time (s)".into(),
+        y_label: signal_unit(name).into(),
+        series,
+    }
+}
+
+/// The unit of a retained signal, from its name.
+fn signal_unit(name: &str) -> &'static str {
+    const SUFFIXES: [(&str, &str); 12] = [
+        ("_deg_s", "deg/s"),
+        ("_deg", "deg"),
+        ("_nm", "N m"),
+        ("_n", "N"),
+        ("_m", "m"),
+        ("_dx", "m"),
+        ("_dy", "m"),
+        ("_dz", "m"),
+        ("_drx", "rad"),
+        ("_dry", "rad"),
+        ("_drz", "rad"),
+        ("_singular_value", "-"),
+    ];
+    const WRENCH: [(&str, &str); 6] = [
+        ("_fx", "N"),
+        ("_fy", "N"),
+        ("_fz", "N"),
+        ("_tx", "N m"),
+        ("_ty", "N m"),
+        ("_tz", "N m"),
+    ];
+    SUFFIXES
+        .iter()
+        .chain(&WRENCH)
+        .find(|(s, _)| name.ends_with(s))
+        .map_or("", |(_, u)| u)
 }
 
 /// The unit of a metric, from its name's suffix.

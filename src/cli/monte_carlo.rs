@@ -9,11 +9,13 @@ use indicatif::{ProgressBar, ProgressStyle};
 use spacearm_runtime::RobotDescription;
 use spacearm_runtime::sim::Watchdog;
 use spacearm_runtime::study::output::{self, RUNS, STUDY, SUMMARY};
+use spacearm_runtime::study::retain::{self, History};
 use spacearm_runtime::study::scenario_runner::ScenarioRunner;
 use spacearm_runtime::study::{self, Columns, Row, RunCapture, Shard, Study, StudyError, StudyMeta, Summary};
 
 use super::CliError;
 use crate::backend::{self, Backend};
+use crate::output::table;
 use crate::study_plots;
 
 /// Run a Monte-Carlo study: the scenario with its `study:` parameters
@@ -82,7 +84,9 @@ fn runner<'a>(study: &'a Study, args: &Args) -> Result<Box<dyn RunCapture + 'a>,
     };
     let runner = ScenarioRunner::new(study, Box::new(dynamics))
         .map_err(study_error)?
-        .with_watchdog(watchdog);
+        .with_watchdog(watchdog)
+        .with_retain(Box::new(table::study_timeseries))
+        .map_err(study_error)?;
     Ok(Box::new(runner))
 }
 
@@ -135,6 +139,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         shard: args.shard,
         backend: args.backend.to_string(),
         columns: columns.header(),
+        retain: runner.retained().cloned(),
     };
     let dir = args
         .out
@@ -154,8 +159,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .collect();
     let bar = progress_bar(todo.len(), prepared.done.len());
     let failed = std::sync::atomic::AtomicUsize::new(0);
-    let finished = |row: &Row| {
-        prepared.writer.write(row)?;
+    let finished = |row: &Row, history: Option<&History>| {
+        prepared.write(row, history)?;
         if !row.success {
             let n = failed.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
             bar.set_message(format!("{n} failed"));
@@ -167,7 +172,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     study::execute(&study, args.seed, &*runner, &columns, &todo, threads, &finished).map_err(study_error)?;
     let wall = start.elapsed().as_secs_f64();
     bar.finish_and_clear();
-    prepared.writer.sync().map_err(study_error)?;
+    prepared.sync().map_err(study_error)?;
     let (summary, rows) = output::finish(&dir).map_err(study_error)?;
     let files = finish_outputs(&dir, &plot_title(&meta.scenario), &columns, &rows, &summary)?;
     let rate = if wall > 0.0 {
@@ -208,6 +213,10 @@ pub(super) fn finish_outputs(
     let plots = study_plots::draw_study(dir, title, columns, rows, summary).map_err(CliError::Failure)?;
     let mut files: Vec<PathBuf> = [RUNS, SUMMARY, STUDY].iter().map(|f| dir.join(f)).collect();
     files.extend(plots);
+    if let Some(kept) = output::finish_retained(dir, rows).map_err(study_error)? {
+        files.extend([retain::RETAINED, retain::STORE].map(|f| dir.join(f)));
+        files.extend(study_plots::draw_envelopes(dir, title, &kept, rows).map_err(CliError::Failure)?);
+    }
     Ok(files)
 }
 

@@ -33,12 +33,19 @@ pub enum Line {
     Reference,
     /// Unjoined dots, in the panel's next colour (individual runs).
     Points,
+    /// Thin light grey (one of many runs).
+    Faint,
+    /// Thin red (a failed run among many).
+    Failed,
+    /// A filled area whose outline is the series (a percentile band: the
+    /// upper curve forward, the lower one backward), light blue.
+    Band,
 }
 
 /// One curve.
 #[derive(Debug, Clone)]
 pub struct Series {
-    /// Legend text.
+    /// Legend text (none if empty).
     pub name: String,
     /// x values.
     pub x: Vec<f64>,
@@ -147,30 +154,54 @@ fn draw_panel<DB: DrawingBackend>(
                 .zip(&s.y)
                 .filter(|(x, y)| x.is_finite() && y.is_finite())
                 .map(|(x, y)| (*x, *y));
-        let anno = match s.line {
-            Line::Solid => {
-                let color = COLORS[next % COLORS.len()];
-                next += 1;
-                let style = color.stroke_width(2);
-                chart
-                    .draw_series(LineSeries::new(points, style))?
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style))
+        let name = s.name.clone();
+        let named = !name.is_empty();
+        match s.line {
+            Line::Solid | Line::Faint | Line::Failed => {
+                let style = match s.line {
+                    Line::Faint => RGBColor(150, 150, 150).mix(0.45).stroke_width(1),
+                    Line::Failed => RGBColor(214, 39, 40).mix(0.8).stroke_width(1),
+                    _ => {
+                        next += 1;
+                        COLORS[(next - 1) % COLORS.len()].stroke_width(2)
+                    }
+                };
+                let anno = chart.draw_series(LineSeries::new(points, style))?;
+                if named {
+                    let key = ShapeStyle {
+                        stroke_width: 2,
+                        ..style
+                    };
+                    anno.label(name)
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], key));
+                }
             }
             Line::Reference => {
                 let style = BLACK.stroke_width(2);
-                chart
-                    .draw_series(DashedLineSeries::new(points, 7, 5, style))?
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 8, y)], style))
+                let anno = chart.draw_series(DashedLineSeries::new(points, 7, 5, style))?;
+                if named {
+                    anno.label(name)
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 8, y)], style));
+                }
             }
             Line::Points => {
                 let color = COLORS[next % COLORS.len()].mix(0.6);
                 next += 1;
-                chart
-                    .draw_series(points.map(|p| Circle::new(p, 3, color.filled())))?
-                    .legend(move |(x, y)| Circle::new((x + 4, y), 3, color.filled()))
+                let anno = chart.draw_series(points.map(|p| Circle::new(p, 3, color.filled())))?;
+                if named {
+                    anno.label(name)
+                        .legend(move |(x, y)| Circle::new((x + 4, y), 3, color.filled()));
+                }
             }
-        };
-        anno.label(s.name.clone());
+            Line::Band => {
+                let fill = RGBColor(31, 119, 180).mix(0.22).filled();
+                let anno = chart.draw_series(std::iter::once(Polygon::new(points.collect::<Vec<_>>(), fill)))?;
+                if named {
+                    anno.label(name)
+                        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 24, y + 5)], fill));
+                }
+            }
+        }
     }
     chart
         .configure_series_labels()

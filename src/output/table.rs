@@ -36,7 +36,7 @@ use std::path::Path;
 use spacearm_runtime::capture::target::{self, TargetState};
 use spacearm_runtime::control::rotation::rotation_vector;
 use spacearm_runtime::nalgebra::Matrix3;
-use spacearm_runtime::scenario::AnalyticResponse;
+use spacearm_runtime::scenario::{AnalyticResponse, Scenario};
 use spacearm_runtime::sim::Recorder;
 
 /// Named columns of numbers.
@@ -215,6 +215,17 @@ pub fn timeseries_table(rec: &Recorder, arms: usize, analytic: Option<&AnalyticR
         if i < 3 { lin[i] } else { ang[i - 3] }
     });
     t
+}
+
+/// The `timeseries.csv` columns of a study run's samples, as `spacearm
+/// simulate` writes them for the same scenario (a capture's target columns
+/// included; no analytic response): what `study.retain` keeps.
+pub fn study_timeseries(s: &Scenario, rec: &Recorder) -> Vec<(String, Vec<f64>)> {
+    let mut t = timeseries_table(rec, s.robot.arms.len(), None);
+    if s.capture.is_some() {
+        add_target_columns(&mut t, rec);
+    }
+    t.names.into_iter().zip(t.columns).collect()
 }
 
 /// The target's columns of a capture run (module docs).

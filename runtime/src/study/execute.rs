@@ -4,12 +4,14 @@ use rayon::prelude::*;
 
 use super::StudyError;
 use super::outcome::{RunCapture, run_guarded};
+use super::retain::History;
 use super::spec::Study;
 use super::table::{Columns, Row};
 
 /// Runs the runs `todo` of `study` with seed `seed` on a pool of `threads`
 /// threads (one task per run, so long and short runs balance), handing each
-/// row to `finished` as its run ends (in any order). A run that panics is a
+/// row, with the run's retained samples if any, to `finished` as its run
+/// ends (in any order). A run that panics is a
 /// failed row; only an error of `finished` (a full disk) stops the study.
 pub fn execute(
     study: &Study,
@@ -18,7 +20,7 @@ pub fn execute(
     columns: &Columns,
     todo: &[usize],
     threads: usize,
-    finished: &(dyn Fn(&Row) -> Result<(), StudyError> + Sync),
+    finished: &(dyn Fn(&Row, Option<&History>) -> Result<(), StudyError> + Sync),
 ) -> Result<(), StudyError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
@@ -29,7 +31,7 @@ pub fn execute(
         todo.par_iter().with_max_len(1).try_for_each(|&k| {
             let params = study.sample(seed, k);
             let outcome = run_guarded(runner, &params, &columns.metrics);
-            finished(&Row::new(columns, &params, &outcome))
+            finished(&Row::new(columns, &params, &outcome), outcome.history.as_ref())
         })
     })
 }

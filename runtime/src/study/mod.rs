@@ -10,7 +10,9 @@
 //! - [`outcome`]: [`RunCapture`], the interface a study drives, and
 //!   [`RunOutcome`]; [`scenario_runner`]: the runner of plain scenarios;
 //! - [`execute`]: the runs on a rayon pool; [`table`], [`output`],
-//!   [`summary`], [`stats`]: `runs.csv`, the output folder, `summary.json`.
+//!   [`summary`], [`stats`]: `runs.csv`, the output folder, `summary.json`;
+//! - [`retain`]: the time histories kept (`study.retain`), their store and
+//!   `retained.parquet`.
 //!
 //! A study is the unit of reproducibility: the rows of `runs.csv` depend on
 //! the study file, the seed, the backend and the build only — not on the
@@ -28,6 +30,7 @@ mod error;
 pub mod execute;
 pub mod outcome;
 pub mod output;
+pub mod retain;
 pub mod sampling;
 pub mod scenario_runner;
 pub mod spec;

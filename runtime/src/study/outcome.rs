@@ -2,6 +2,7 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
+use super::retain::{History, RetainSpec};
 use super::sampling::SampledParameters;
 
 /// The per-run metrics of a capture (the keys of the capture's `summary.json`),
@@ -29,6 +30,8 @@ pub struct RunOutcome {
     /// (metric, value) pairs; a metric the run did not reach is left out
     /// (or NaN) and shows as an empty cell.
     pub metrics: Vec<(String, f64)>,
+    /// The retained samples (`study.retain`), if the runner keeps any.
+    pub history: Option<History>,
 }
 
 impl RunOutcome {
@@ -38,6 +41,7 @@ impl RunOutcome {
             success: true,
             reason: None,
             metrics,
+            history: None,
         }
     }
 
@@ -47,7 +51,14 @@ impl RunOutcome {
             success: false,
             reason: Some(reason.into()),
             metrics,
+            history: None,
         }
+    }
+
+    /// The outcome with the run's retained samples.
+    pub fn with_history(mut self, history: Option<History>) -> Self {
+        self.history = history;
+        self
     }
 
     /// The value of `name`, if reported.
@@ -68,6 +79,11 @@ pub trait RunCapture: Sync {
     /// The metric columns of `runs.csv`, in order.
     fn metric_names(&self) -> Vec<String> {
         METRICS.iter().map(|m| m.to_string()).collect()
+    }
+
+    /// What the runner retains of every run (the outcomes' histories).
+    fn retained(&self) -> Option<&RetainSpec> {
+        None
     }
 }
 

@@ -4,15 +4,21 @@
 //! - `runs.csv`: one row per run, appended as runs finish and sorted by run
 //!   index when the study ends ([`table`](super::table));
 //! - `summary.json`: the study-level figures ([`Summary`]);
+//! - with `study.retain`: `retained.store`, every run's retained history,
+//!   appended as runs finish (before the run's row, so a row always has
+//!   its history), and `retained.parquet`, the histories of the runs the
+//!   policy selects ([`retain`](super::retain));
 //! - the plots (drawn by the CLI).
 //!
 //! [`prepare`] starts or resumes a folder, [`finish`] sorts the rows and
-//! writes the summary, [`merge`] gathers the folders of shards into one.
+//! writes the summary, [`finish_retained`] the retained file, [`merge`]
+//! gathers the folders of shards into one.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 use super::StudyError;
+use super::retain::{self, History, RetainSpec, store};
 use super::summary::{StudyMeta, Summary};
 use super::table::{Columns, Row, RowWriter, read_runs, write_sorted};
 
@@ -81,10 +87,42 @@ pub struct Prepared {
     pub lock: FolderLock,
     /// Appends to `runs.csv`.
     pub writer: RowWriter,
+    /// Appends to `retained.store` (with `study.retain`).
+    pub store: Option<store::StoreWriter>,
     /// Runs already in `runs.csv` (resumed).
     pub done: BTreeSet<usize>,
     /// Whether a cut last line was dropped (its run is done again).
     pub dropped_cut_line: bool,
+}
+
+impl Prepared {
+    /// Records a finished run: its history (if retained; none, from a
+    /// runner that panicked, is an empty one), then its row.
+    pub fn write(&self, row: &Row, history: Option<&History>) -> Result<(), StudyError> {
+        if let Some(store) = &self.store {
+            match history {
+                Some(h) => store.write(row.run, h)?,
+                None => store.write(row.run, &store.empty())?,
+            }
+        }
+        self.writer.write(row)
+    }
+
+    /// Flushes both files to the disk.
+    pub fn sync(&self) -> Result<(), StudyError> {
+        if let Some(store) = &self.store {
+            store.sync()?;
+        }
+        self.writer.sync()
+    }
+}
+
+/// Opens the store of `meta` in `dir` after its first `keep` bytes.
+fn open_store(dir: &Path, meta: &StudyMeta, keep: u64) -> Result<Option<store::StoreWriter>, StudyError> {
+    meta.retain
+        .as_ref()
+        .map(|spec| store::StoreWriter::open(&dir.join(retain::STORE), &spec.signals, keep))
+        .transpose()
 }
 
 /// Reads a folder's `study.json`.
@@ -122,6 +160,7 @@ fn fresh(
     Ok(Prepared {
         lock,
         writer: RowWriter::open(runs, columns, 0)?,
+        store: open_store(dir, meta, 0)?,
         done: BTreeSet::new(),
         dropped_cut_line: false,
     })
@@ -200,10 +239,37 @@ pub fn prepare(dir: &Path, meta: &StudyMeta, resume: bool) -> Result<Prepared, S
             )));
         }
     }
+    let store = match &meta.retain {
+        None => None,
+        Some(spec) => {
+            let path = dir.join(retain::STORE);
+            let kept = match path.exists() {
+                true => store::read(&path, &spec.signals)?,
+                false if done.is_empty() => store::StoreFile::default(),
+                false => {
+                    return Err(StudyError::Other(format!(
+                        "cannot resume {}: {} is missing, so the retained histories of its {} runs are lost; start the study again",
+                        dir.display(),
+                        path.display(),
+                        done.len()
+                    )));
+                }
+            };
+            if let Some(k) = done.iter().find(|k| !kept.runs.contains_key(k)) {
+                return Err(StudyError::Other(format!(
+                    "cannot resume {}: run {k} is in {RUNS} but not in {}; start the study again",
+                    dir.display(),
+                    path.display()
+                )));
+            }
+            Some(store::StoreWriter::open(&path, &spec.signals, kept.complete_len)?)
+        }
+    };
     let writer = RowWriter::open(&runs, &columns, table.complete_len)?;
     Ok(Prepared {
         lock,
         writer,
+        store,
         done,
         dropped_cut_line: table.truncated,
     })
@@ -263,6 +329,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_incomplete: bool) -> Result<Mer
     let mut meta = read_meta(first)?;
     let columns = Columns::from_header(&meta.columns).map_err(StudyError::Other)?;
     let mut rows: BTreeMap<usize, Row> = BTreeMap::new();
+    let mut histories: BTreeMap<usize, History> = BTreeMap::new();
     let _lock = lock(out)?;
     for dir in dirs {
         let m = read_meta(dir)?;
@@ -297,6 +364,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_incomplete: bool) -> Result<Mer
                 }
             }
         }
+        if let Some(spec) = &meta.retain {
+            gather_histories(dir, spec, &planned, &mut histories)?;
+        }
     }
     meta.shard = None;
     let missing: Vec<usize> = (0..meta.runs).filter(|k| !rows.contains_key(k)).collect();
@@ -314,9 +384,84 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_incomplete: bool) -> Result<Mer
     write_meta(out, &meta)?;
     let mut all: Vec<Row> = rows.into_values().collect();
     write_sorted(&out.join(RUNS), &columns, &mut all)?;
+    if let Some(spec) = &meta.retain {
+        histories.retain(|k, _| rows_have(&all, *k));
+        store::write_all(&out.join(retain::STORE), &spec.signals, &histories)?;
+    }
     Ok(Merged {
         meta,
         rows: all.len(),
         missing,
     })
+}
+
+fn rows_have(rows: &[Row], run: usize) -> bool {
+    rows.binary_search_by_key(&run, |r| r.run).is_ok()
+}
+
+/// Adds the histories of `dir`'s store (runs of `planned` only) to `into`;
+/// a run found twice must have the same samples.
+fn gather_histories(
+    dir: &Path,
+    spec: &RetainSpec,
+    planned: &BTreeSet<usize>,
+    into: &mut BTreeMap<usize, History>,
+) -> Result<(), StudyError> {
+    let path = dir.join(retain::STORE);
+    for (run, h) in store::read(&path, &spec.signals)?.runs {
+        if !planned.contains(&run) {
+            return Err(StudyError::Other(format!(
+                "{}: run {run} is not one of the runs of its study.json",
+                path.display()
+            )));
+        }
+        match into.get(&run) {
+            Some(old) if !store::same(old, &h) => {
+                return Err(StudyError::Other(format!(
+                    "the retained history of run {run} differs between the folders (is one of them from another build?)"
+                )));
+            }
+            Some(_) => {}
+            None => {
+                into.insert(run, h);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The retained histories of a finished folder.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Retained {
+    /// What was retained.
+    pub spec: RetainSpec,
+    /// (run, history) of the selected runs, in run order.
+    pub runs: Vec<(usize, History)>,
+}
+
+/// With `study.retain`: selects the runs of `rows` (the sorted rows of
+/// [`finish`]) by the policy and writes `retained.parquet` from the store;
+/// returns what it wrote (none without `study.retain`). A selected run
+/// without a record (its runner panicked) has no samples.
+pub fn finish_retained(dir: &Path, rows: &[Row]) -> Result<Option<Retained>, StudyError> {
+    let meta = read_meta(dir)?;
+    let Some(spec) = meta.retain.clone() else {
+        return Ok(None);
+    };
+    let columns = Columns::from_header(&meta.columns).map_err(StudyError::Other)?;
+    let mut all = store::read(&dir.join(retain::STORE), &spec.signals)?.runs;
+    let chosen = spec
+        .select(&columns, rows, meta.seed, meta.runs)
+        .map_err(StudyError::Other)?;
+    let empty = || History {
+        t: Vec::new(),
+        values: vec![Vec::new(); spec.signals.len()],
+    };
+    let runs: Vec<(usize, History)> = chosen
+        .into_iter()
+        .map(|k| (k, all.remove(&k).unwrap_or_else(empty)))
+        .collect();
+    let refs: Vec<(usize, &History)> = runs.iter().map(|(k, h)| (*k, h)).collect();
+    retain::file::write(&dir.join(retain::RETAINED), &spec, &refs)?;
+    Ok(Some(Retained { spec, runs }))
 }

@@ -9,11 +9,18 @@
 //! those the simulator gives for any scenario — `max_base_position_dev_m`,
 //! `max_base_attitude_dev_deg`, `peak_joint_torque_nm`,
 //! `min_singular_value_jh`, `momentum_error` — and leaves the others empty.
+//!
+//! With `study.retain` ([`ScenarioRunner::with_retain`]) every run also
+//! records its samples at the retained period and turns them into the
+//! columns of `timeseries.csv` with the function `spacearm simulate` uses,
+//! so a retained history is the replay's columns at the same steps. The
+//! metrics see every step as before: retaining changes no row.
 
 use nalgebra::{UnitQuaternion, Vector3};
 
 use super::StudyError;
 use super::outcome::{RunCapture, RunOutcome};
+use super::retain::{History, RetainSpec, Source};
 use super::sampling::SampledParameters;
 use super::spec::Study;
 use crate::capture::{CaptureOutcome, CaptureRun};
@@ -21,10 +28,21 @@ use crate::description::RobotDescription;
 use crate::dynamics::Dynamics;
 use crate::dynamics::momentum::Momentum;
 use crate::scenario::Scenario;
-use crate::sim::{Sample, Sink, Watchdog};
+use crate::sim::{Recorder, Sample, Sink, Watchdog};
 
 /// Builds the dynamics of a robot on the chosen backend.
 pub type DynamicsFactory = dyn Fn(&RobotDescription) -> Result<Box<dyn Dynamics>, String> + Send + Sync;
+
+/// The named columns of `timeseries.csv` of a run's recorded samples (what
+/// `spacearm simulate` writes; the CLI provides it).
+pub type TimeseriesFactory = dyn Fn(&Scenario, &Recorder) -> Vec<(String, Vec<f64>)> + Send + Sync;
+
+/// What a runner retains of every run, and how it computes it.
+struct Retaining {
+    spec: RetainSpec,
+    sources: Vec<Source>,
+    timeseries: Box<TimeseriesFactory>,
+}
 
 /// Runs a plain scenario per run.
 pub struct ScenarioRunner<'a> {
@@ -32,6 +50,7 @@ pub struct ScenarioRunner<'a> {
     dynamics: Box<DynamicsFactory>,
     /// Limits of every run: the study's, or overridden.
     watchdog: Watchdog,
+    retain: Option<Retaining>,
 }
 
 impl<'a> ScenarioRunner<'a> {
@@ -48,6 +67,7 @@ impl<'a> ScenarioRunner<'a> {
             study,
             dynamics,
             watchdog: study.watchdog,
+            retain: None,
         };
         let params = study.sample(0, 0);
         runner.scenario(&params).map_err(|e| {
@@ -65,6 +85,92 @@ impl<'a> ScenarioRunner<'a> {
         self
     }
 
+    /// Keeps the histories `study.retain` asks for (if it does), computed
+    /// by `timeseries`. The signals are checked against the columns of the
+    /// first step of run 0, and the period against the scenario's output
+    /// period; errors name the file and the field.
+    pub fn with_retain(mut self, timeseries: Box<TimeseriesFactory>) -> Result<Self, StudyError> {
+        let Some(section) = &self.study.retain else {
+            return Ok(self);
+        };
+        let file = &self.study.document.file;
+        let scenario = self.scenario(&self.study.sample(0, 0)).map_err(StudyError::Other)?;
+        let first_step = Watchdog {
+            wall_s: None,
+            steps: Some(1),
+        };
+        let (outcome, rec) = self.simulate(&scenario, Some(1), first_step);
+        let columns: Vec<String> = match rec.filter(|r| !r.is_empty()) {
+            Some(rec) => timeseries(&scenario, &rec).into_iter().map(|(n, _)| n).collect(),
+            None => {
+                let why = outcome.reason.unwrap_or_default();
+                return Err(StudyError::Other(format!("{file}: run 0 does not start: {why}")));
+            }
+        };
+        let (spec, sources) = section
+            .resolve(scenario.step, scenario.decimation, &columns)
+            .map_err(|(field, why)| StudyError::invalid(file, field, why))?;
+        self.retain = Some(Retaining {
+            spec,
+            sources,
+            timeseries,
+        });
+        Ok(self)
+    }
+
+    /// Simulates `scenario`; with `every`, records every `every`-th step
+    /// (and the last) into the recorder it returns with the outcome.
+    fn simulate(
+        &self,
+        scenario: &Scenario,
+        every: Option<usize>,
+        watchdog: Watchdog,
+    ) -> (RunOutcome, Option<Recorder>) {
+        let dynamics = match (self.dynamics)(&scenario.robot) {
+            Ok(d) => d,
+            Err(e) => return (RunOutcome::failure(format!("backend: {e}"), Vec::new()), None),
+        };
+        let rows = scenario.steps() / every.unwrap_or(1) + 2;
+        let arms = scenario.robot.arms.len();
+        if scenario.capture.is_some() {
+            let mut decimated = scenario.clone();
+            decimated.decimation = every.unwrap_or(scenario.decimation);
+            return match CaptureRun::new(&decimated, dynamics) {
+                Ok(mut run) => {
+                    run.set_watchdog(watchdog);
+                    let mut rec = every.map(|_| Recorder::new(run.simulation().layout(), arms, rows));
+                    let report = match &mut rec {
+                        Some(rec) => run.run(rec),
+                        None => run.run(&mut ()),
+                    };
+                    (capture_outcome(report.into()), rec)
+                }
+                Err(e) => (capture_outcome(CaptureOutcome::failed(format!("set-up: {e}"))), None),
+            };
+        }
+        let mut sim = match scenario.simulation(dynamics) {
+            Ok(s) => s,
+            Err(e) => return (RunOutcome::failure(format!("set-up: {e}"), Vec::new()), None),
+        };
+        sim.set_watchdog(watchdog);
+        let mut rec = every.map(|_| Recorder::new(sim.layout(), arms, rows));
+        let mut probe = BaseMetrics::default();
+        let result = sim.run(&mut Decimated {
+            metrics: &mut probe,
+            log: rec.as_mut(),
+            every: every.unwrap_or(1) / scenario.decimation.max(1),
+            seen: 0,
+            last: scenario.steps(),
+            step: scenario.step,
+        });
+        let metrics = probe.metrics();
+        let outcome = match result {
+            Ok(()) => RunOutcome::success(metrics),
+            Err(e) => RunOutcome::failure(e.to_string(), metrics),
+        };
+        (outcome, rec)
+    }
+
     /// The scenario of one run.
     fn scenario(&self, params: &SampledParameters) -> Result<Scenario, String> {
         let text = self.study.scenario_text(params)?;
@@ -76,34 +182,48 @@ impl RunCapture for ScenarioRunner<'_> {
     fn run(&self, _run: usize, params: &SampledParameters) -> RunOutcome {
         let scenario = match self.scenario(params) {
             Ok(s) => s,
-            Err(e) => return RunOutcome::failure(format!("invalid scenario: {e}"), Vec::new()),
+            Err(e) => {
+                let history = self.retain.as_ref().map(|_| History::default());
+                return RunOutcome::failure(format!("invalid scenario: {e}"), Vec::new()).with_history(history);
+            }
         };
-        let dynamics = match (self.dynamics)(&scenario.robot) {
-            Ok(d) => d,
-            Err(e) => return RunOutcome::failure(format!("backend: {e}"), Vec::new()),
-        };
-        if scenario.capture.is_some() {
-            let outcome = match CaptureRun::new(&scenario, dynamics) {
-                Ok(mut run) => {
-                    run.set_watchdog(self.watchdog);
-                    run.run(&mut ()).into()
-                }
-                Err(e) => CaptureOutcome::failed(format!("set-up: {e}")),
-            };
-            return capture_outcome(outcome);
+        let (outcome, rec) = self.simulate(
+            &scenario,
+            self.retain.as_ref().map(|r| r.spec.every_steps),
+            self.watchdog,
+        );
+        let history = self.retain.as_ref().map(|r| match &rec {
+            Some(rec) => History::from_table(&(r.timeseries)(&scenario, rec), &r.sources),
+            None => History::default(),
+        });
+        outcome.with_history(history)
+    }
+
+    fn retained(&self) -> Option<&RetainSpec> {
+        self.retain.as_ref().map(|r| &r.spec)
+    }
+}
+
+/// Hands every sample to `metrics` and every `every`-th (and the last) to `log`.
+struct Decimated<'a> {
+    metrics: &'a mut BaseMetrics,
+    log: Option<&'a mut Recorder>,
+    every: usize,
+    seen: usize,
+    last: usize,
+    step: f64,
+}
+
+impl Sink for Decimated<'_> {
+    fn record(&mut self, s: &Sample<'_>) {
+        self.metrics.record(s);
+        if let Some(log) = &mut self.log {
+            let k = (s.t / self.step).round() as usize;
+            if self.seen.is_multiple_of(self.every.max(1)) || k == self.last {
+                log.record(s);
+            }
         }
-        let mut sim = match scenario.simulation(dynamics) {
-            Ok(s) => s,
-            Err(e) => return RunOutcome::failure(format!("set-up: {e}"), Vec::new()),
-        };
-        sim.set_watchdog(self.watchdog);
-        let mut probe = BaseMetrics::default();
-        let result = sim.run(&mut probe);
-        let metrics = probe.metrics();
-        match result {
-            Ok(()) => RunOutcome::success(metrics),
-            Err(e) => RunOutcome::failure(e.to_string(), metrics),
-        }
+        self.seen += 1;
     }
 }
 

@@ -30,6 +30,9 @@
 //! inertia matrix, a list of gains) or `add` (the draw is added to every
 //! number under the field).
 //!
+//! `retain:` (optional) keeps time histories of the runs: which signals, at
+//! which rate, for which runs (see [`super::retain`]).
+//!
 //! A run past a limit of `limits` becomes a failed row with the reason
 //! `timeout: ...` and the study goes on. The step limit is reproducible;
 //! the wall-time limit depends on the machine, so a study that hits it may
@@ -49,6 +52,7 @@ use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 
 use super::StudyError;
 use super::document::{DocPath, ScenarioDocument};
+use super::retain::{METRICS, RetainSection, RunsPolicy};
 use super::sampling::{SampledParameters, fnv1a};
 use crate::sim::Watchdog;
 
@@ -153,6 +157,8 @@ pub struct Study {
     /// Limits of every run (`study.limits`): a run past one is a failed row
     /// with the reason "timeout: ...".
     pub watchdog: Watchdog,
+    /// The time histories to keep (`study.retain`), if any.
+    pub retain: Option<RetainSection>,
     /// FNV-1a of the scenario and the study section (canonical YAML) and
     /// of the robot file's content, hex.
     pub digest: String,
@@ -203,6 +209,7 @@ impl Study {
                 },
             },
         };
+        let retain = raw.retain.map(|r| check.retain(r)).transpose()?;
         // The robot file's bytes too: a study resumed or merged after the
         // robot changed is another study. (Unreadable: the scenario check
         // below says so.)
@@ -224,6 +231,7 @@ impl Study {
             parameters,
             seed_path,
             watchdog,
+            retain,
             digest: format!("{:016x}", fnv1a(canonical.as_bytes())),
         };
         study.check_paths()?;
@@ -269,7 +277,7 @@ struct Doc {
 #[derive(Deserialize)]
 #[serde(
     deny_unknown_fields,
-    expecting = "a study: a mapping with `parameters` and optional `description`, `seed_path`, `limits`"
+    expecting = "a study: a mapping with `parameters` and optional `description`, `seed_path`, `limits`, `retain`"
 )]
 struct RawStudy {
     #[serde(default)]
@@ -279,6 +287,44 @@ struct RawStudy {
     seed_path: Option<String>,
     #[serde(default)]
     limits: Option<RawLimits>,
+    #[serde(default)]
+    retain: Option<RawRetain>,
+}
+
+/// `retain: {signals, every_s | rate_hz, runs}`.
+#[derive(Deserialize)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "retained histories: {signals: [...], optional every_s or rate_hz, runs: all | failed | {worst: {n, by}} | {sample: n}}"
+)]
+struct RawRetain {
+    signals: Vec<String>,
+    #[serde(default)]
+    every_s: Option<f64>,
+    #[serde(default)]
+    rate_hz: Option<f64>,
+    #[serde(default)]
+    runs: Option<serde_yaml::Value>,
+}
+
+/// `{worst: {n, by}}` or `{sample: n}` (`all` and `failed` are strings).
+#[derive(Deserialize)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "which runs: all, failed, {worst: {n, by}} or {sample: n}"
+)]
+struct RawRunsMap {
+    #[serde(default)]
+    worst: Option<RawWorst>,
+    #[serde(default)]
+    sample: Option<usize>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, expecting = "the worst runs: {n, by: METRIC}")]
+struct RawWorst {
+    n: usize,
+    by: String,
 }
 
 /// `limits: {wall_s, steps}` of every run.
@@ -418,6 +464,63 @@ struct Check<'a> {
 }
 
 impl Check<'_> {
+    /// `study.retain.runs`.
+    fn runs(&self, v: serde_yaml::Value) -> Result<RunsPolicy, StudyError> {
+        let field = "study.retain.runs";
+        let expected = "must be all, failed, {worst: {n, by}} or {sample: n}";
+        match v.as_str() {
+            Some("all") => return Ok(RunsPolicy::All),
+            Some("failed") => return Ok(RunsPolicy::Failed),
+            Some(other) => return Err(self.err(field, format!("'{other}': {expected}"))),
+            None => {}
+        }
+        let map: RawRunsMap = serde_yaml::from_value(v).map_err(|e| self.err(field, e.to_string()))?;
+        match (map.worst, map.sample) {
+            (Some(RawWorst { n: 0, .. }), None) => Err(self.err("study.retain.runs.worst.n", "must be >= 1")),
+            (Some(RawWorst { n, by }), None) if METRICS.contains(&by.as_str()) => Ok(RunsPolicy::Worst { n, by }),
+            (Some(RawWorst { by, .. }), None) => Err(self.err(
+                "study.retain.runs.worst.by",
+                format!("'{by}' is not a metric; one of {}", METRICS.join(", ")),
+            )),
+            (None, Some(0)) => Err(self.err("study.retain.runs.sample", "must be >= 1")),
+            (None, Some(n)) => Ok(RunsPolicy::Sample(n)),
+            _ => Err(self.err(field, expected)),
+        }
+    }
+
+    fn retain(&self, r: RawRetain) -> Result<RetainSection, StudyError> {
+        let field = "study.retain.signals";
+        if r.signals.is_empty() {
+            return Err(self.err(field, "must name at least one signal"));
+        }
+        for (i, s) in r.signals.iter().enumerate() {
+            if s == "t" || s == "run" {
+                return Err(self.err(
+                    field,
+                    format!("'{s}' is always a column of the file; name signals only"),
+                ));
+            }
+            if r.signals[..i].contains(s) {
+                return Err(self.err(field, format!("'{s}' is given twice")));
+            }
+        }
+        let every_s = match (r.every_s, r.rate_hz) {
+            (Some(_), Some(_)) => return Err(self.err("study.retain", "give `every_s` or `rate_hz`, not both")),
+            (Some(e), None) => Some(self.positive("study.retain.every_s", e)?),
+            (None, Some(hz)) => Some(1.0 / self.positive("study.retain.rate_hz", hz)?),
+            (None, None) => None,
+        };
+        let runs = match r.runs {
+            None => RunsPolicy::All,
+            Some(v) => self.runs(v)?,
+        };
+        Ok(RetainSection {
+            signals: r.signals,
+            every_s,
+            runs,
+        })
+    }
+
     fn positive(&self, field: &str, x: f64) -> Result<f64, StudyError> {
         if x > 0.0 && x.is_finite() {
             Ok(x)

@@ -65,7 +65,7 @@ impl fmt::Display for Shard {
 }
 
 /// `study.json`: which study an output folder holds.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StudyMeta {
     /// The study file, as given to `monte-carlo` (used in replay commands).
@@ -83,6 +83,9 @@ pub struct StudyMeta {
     pub backend: String,
     /// The `runs.csv` header.
     pub columns: Vec<String>,
+    /// The time histories kept (`study.retain`), if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub retain: Option<super::retain::RetainSpec>,
 }
 
 impl StudyMeta {
@@ -451,6 +454,7 @@ mod tests {
             shard: None,
             backend: "generated".into(),
             columns: Vec::new(),
+            retain: None,
         };
         assert_eq!(
             meta.replay(3),

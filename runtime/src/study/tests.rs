@@ -3,6 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use super::output::{self, RUNS, SUMMARY};
+use super::retain::History;
 use super::*;
 
 const STUDY: &str = "name: fake
@@ -61,6 +62,7 @@ fn meta(study: &Study, seed: u64, runs: usize, shard: Option<Shard>) -> StudyMet
         shard,
         backend: "generated".into(),
         columns: columns.header(),
+        retain: None,
     }
 }
 
@@ -78,7 +80,7 @@ fn run(dir: &Path, meta: &StudyMeta, threads: usize, resume: bool, limit: Option
     if let Some(n) = limit {
         todo.truncate(n);
     }
-    let write = |row: &Row| prepared.writer.write(row);
+    let write = |row: &Row, history: Option<&History>| prepared.write(row, history);
     execute(&s, meta.seed, &Fake, &columns, &todo, threads, &write).unwrap();
     prepared
 }
