@@ -102,7 +102,7 @@ pub fn draw_envelopes(dir: &Path, title: &str, kept: &Retained, rows: &[Row]) ->
         .collect();
     let path = dir.join(ENVELOPES);
     let heading = format!(
-        "{title}: {} retained runs ({n_failed} failed), median and 5-95 % band",
+        "{title}: {} retained runs ({n_failed} failed), median and 5-95 % band of them all",
         kept.runs.len()
     );
     draw(&path, &heading, 2, &panels).map_err(|e| e.to_string())?;
@@ -150,7 +150,7 @@ fn envelope(
     let mut first_ok = legend;
     for (_, h) in kept.runs.iter().filter(|(k, _)| !failed(*k)) {
         let label = if first_ok {
-            format!("runs ({})", kept.runs.len() - n_failed)
+            format!("succeeded ({})", kept.runs.len() - n_failed)
         } else {
             String::new()
         };

@@ -159,7 +159,7 @@ fn draw_panel<DB: DrawingBackend>(
         match s.line {
             Line::Solid | Line::Faint | Line::Failed => {
                 let style = match s.line {
-                    Line::Faint => RGBColor(150, 150, 150).mix(0.45).stroke_width(1),
+                    Line::Faint => RGBColor(110, 110, 110).mix(0.5).stroke_width(1),
                     Line::Failed => RGBColor(214, 39, 40).mix(0.8).stroke_width(1),
                     _ => {
                         next += 1;
@@ -202,6 +202,9 @@ fn draw_panel<DB: DrawingBackend>(
                 }
             }
         }
+    }
+    if panel.series.iter().all(|s| s.name.is_empty()) {
+        return Ok(());
     }
     chart
         .configure_series_labels()

@@ -8,6 +8,9 @@ use super::retain::History;
 use super::spec::Study;
 use super::table::{Columns, Row};
 
+/// What a study does with a finished run: its row and retained samples.
+pub type OnFinished<'a> = dyn Fn(&Row, Option<&History>) -> Result<(), StudyError> + Sync + 'a;
+
 /// Runs the runs `todo` of `study` with seed `seed` on a pool of `threads`
 /// threads (one task per run, so long and short runs balance), handing each
 /// row, with the run's retained samples if any, to `finished` as its run
@@ -20,7 +23,7 @@ pub fn execute(
     columns: &Columns,
     todo: &[usize],
     threads: usize,
-    finished: &(dyn Fn(&Row, Option<&History>) -> Result<(), StudyError> + Sync),
+    finished: &OnFinished<'_>,
 ) -> Result<(), StudyError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))

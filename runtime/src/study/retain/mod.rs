@@ -118,7 +118,7 @@ impl Source {
         NORMS.iter().find_map(|(suffix, parts, degrees)| {
             let prefix = signal.strip_suffix(suffix)?;
             let names = parts.map(|p| format!("{prefix}{p}"));
-            names.iter().all(|n| has(n)).then(|| Source::Norm(names, *degrees))
+            names.iter().all(|n| has(n)).then_some(Source::Norm(names, *degrees))
         })
     }
 
