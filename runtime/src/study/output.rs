@@ -449,10 +449,11 @@ pub fn finish_retained(dir: &Path, rows: &[Row]) -> Result<Option<Retained>, Stu
         return Ok(None);
     };
     let columns = Columns::from_header(&meta.columns).map_err(StudyError::Other)?;
-    let mut all = store::read(&dir.join(retain::STORE), &spec.signals)?.runs;
     let chosen = spec
         .select(&columns, rows, meta.seed, meta.runs)
         .map_err(StudyError::Other)?;
+    let path = dir.join(retain::STORE);
+    let mut all = store::read_runs(&path, &spec.signals, |k| chosen.binary_search(&k).is_ok())?.runs;
     let empty = || History {
         t: Vec::new(),
         values: vec![Vec::new(); spec.signals.len()],

@@ -318,6 +318,47 @@ mod tests {
     }
 
     #[test]
+    fn policies_select_runs_in_order() {
+        let columns = Columns {
+            parameters: Vec::new(),
+            metrics: names(&["peak_contact_force_n", "min_singular_value_jh"]),
+        };
+        let row = |run: usize, success: bool, force: f64, sigma: f64| Row {
+            run,
+            parameters: Vec::new(),
+            success,
+            reason: String::new(),
+            metrics: vec![force, sigma],
+        };
+        let rows = [
+            row(0, true, 1.0, 0.3),
+            row(1, false, 3.0, 0.1),
+            row(2, true, f64::NAN, 0.2),
+            row(3, false, 3.0, 0.4),
+            row(4, true, 2.0, 0.1),
+        ];
+        let spec = |runs: RunsPolicy| RetainSpec {
+            signals: Vec::new(),
+            every_steps: 1,
+            every_s: 0.001,
+            runs,
+        };
+        let select = |runs: RunsPolicy, rows: &[Row]| spec(runs).select(&columns, rows, 7, 5).unwrap();
+        let worst = |n: usize, by: &str| RunsPolicy::Worst { n, by: by.into() };
+        assert_eq!(select(RunsPolicy::All, &rows), [0, 1, 2, 3, 4]);
+        assert_eq!(select(RunsPolicy::Failed, &rows), [1, 3]);
+        assert_eq!(select(worst(3, "peak_contact_force_n"), &rows), [1, 3, 4]);
+        assert_eq!(select(worst(2, "min_singular_value_jh"), &rows), [1, 4]);
+        assert_eq!(select(RunsPolicy::Sample(2), &rows), sample(7, 5, 2));
+        // A shard keeps its share of the whole study's sample.
+        let shard: Vec<Row> = rows.iter().filter(|r| r.run % 2 == 0).cloned().collect();
+        let whole = sample(7, 5, 3);
+        let part = select(RunsPolicy::Sample(3), &shard);
+        assert_eq!(part, whole.iter().copied().filter(|k| k % 2 == 0).collect::<Vec<_>>());
+        assert!(spec(worst(1, "fuel")).select(&columns, &rows, 7, 5).is_err());
+    }
+
+    #[test]
     fn samples_are_reproducible_and_sized() {
         assert_eq!(sample(3, 100, 10), sample(3, 100, 10));
         assert_ne!(sample(3, 100, 10), sample(4, 100, 10));

@@ -60,6 +60,11 @@ fn record(run: usize, h: &History) -> Vec<u8> {
 
 /// Reads the store at `path`, which must hold `signals`.
 pub fn read(path: &Path, signals: &[String]) -> Result<StoreFile, StudyError> {
+    read_runs(path, signals, |_| true)
+}
+
+/// [`read`], keeping the histories of the runs `keep` accepts only.
+pub fn read_runs(path: &Path, signals: &[String], keep: impl Fn(usize) -> bool) -> Result<StoreFile, StudyError> {
     let bytes = std::fs::read(path).map_err(|e| StudyError::io(path, e))?;
     let file = path.display().to_string();
     let want = header(signals);
@@ -95,6 +100,10 @@ pub fn read(path: &Path, signals: &[String]) -> Result<StoreFile, StudyError> {
             ));
         }
         let run = u64::from_le_bytes(body[4..12].try_into().unwrap_or_default()) as usize;
+        at += len;
+        if !keep(run) {
+            continue;
+        }
         let column = |c: usize| {
             (0..rows)
                 .map(|i| {
@@ -112,12 +121,11 @@ pub fn read(path: &Path, signals: &[String]) -> Result<StoreFile, StudyError> {
         {
             return Err(StudyError::invalid(
                 &file,
-                format!("byte {at}"),
+                format!("byte {}", at - len),
                 format!("run {run} is there twice with different samples (is one from another build?)"),
             ));
         }
         runs.insert(run, history);
-        at += len;
     }
     Ok(StoreFile {
         runs,
