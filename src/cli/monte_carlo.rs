@@ -20,7 +20,8 @@ use crate::study_plots;
 
 /// Run a Monte-Carlo study: the scenario with its `study:` parameters
 /// sampled per run (example: scenarios/capture_study.yaml); writes runs.csv, summary.json
-/// and plots.
+/// and plots, and with a `study.retain` section the runs' time histories
+/// (retained.parquet, envelopes.png; see docs/simulation.md).
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Study file: a scenario with a `study:` section.
