@@ -9,16 +9,19 @@ use indicatif::{ProgressBar, ProgressStyle};
 use spacearm_runtime::RobotDescription;
 use spacearm_runtime::sim::Watchdog;
 use spacearm_runtime::study::output::{self, RUNS, STUDY, SUMMARY};
+use spacearm_runtime::study::retain::{self, History};
 use spacearm_runtime::study::scenario_runner::ScenarioRunner;
 use spacearm_runtime::study::{self, Columns, Row, RunCapture, Shard, Study, StudyError, StudyMeta, Summary};
 
 use super::CliError;
 use crate::backend::{self, Backend};
+use crate::output::table;
 use crate::study_plots;
 
 /// Run a Monte-Carlo study: the scenario with its `study:` parameters
 /// sampled per run (example: scenarios/capture_study.yaml); writes runs.csv, summary.json
-/// and plots.
+/// and plots, and with a `study.retain` section the runs' time histories
+/// (retained.parquet, envelopes.png; see docs/simulation.md).
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Study file: a scenario with a `study:` section.
@@ -82,7 +85,9 @@ fn runner<'a>(study: &'a Study, args: &Args) -> Result<Box<dyn RunCapture + 'a>,
     };
     let runner = ScenarioRunner::new(study, Box::new(dynamics))
         .map_err(study_error)?
-        .with_watchdog(watchdog);
+        .with_watchdog(watchdog)
+        .with_retain(Box::new(table::study_timeseries))
+        .map_err(study_error)?;
     Ok(Box::new(runner))
 }
 
@@ -167,6 +172,7 @@ pub fn run_study(args: &Args, observer: &dyn Observer) -> Result<StudyRun, CliEr
         shard: args.shard,
         backend: args.backend.to_string(),
         columns: columns.header(),
+        retain: runner.retained().cloned(),
     };
     let dir = args
         .out
@@ -185,14 +191,14 @@ pub fn run_study(args: &Args, observer: &dyn Observer) -> Result<StudyRun, CliEr
         .filter(|k| !prepared.done.contains(k))
         .collect();
     observer.start(todo.len(), prepared.done.len());
-    let finished = |row: &Row| {
-        prepared.writer.write(row)?;
+    let finished = |row: &Row, history: Option<&History>| {
+        prepared.write(row, history)?;
         observer.finished(row)
     };
     let start = Instant::now();
     study::execute(&study, args.seed, &*runner, &columns, &todo, threads, &finished).map_err(study_error)?;
     let wall_s = start.elapsed().as_secs_f64();
-    prepared.writer.sync().map_err(study_error)?;
+    prepared.sync().map_err(study_error)?;
     let (summary, rows) = output::finish(&dir).map_err(study_error)?;
     Ok(StudyRun {
         dir,
@@ -282,6 +288,10 @@ pub fn finish_outputs(
     let plots = study_plots::draw_study(dir, title, columns, rows, summary).map_err(CliError::Failure)?;
     let mut files: Vec<PathBuf> = [RUNS, SUMMARY, STUDY].iter().map(|f| dir.join(f)).collect();
     files.extend(plots);
+    if let Some(kept) = output::finish_retained(dir, rows).map_err(study_error)? {
+        files.extend([retain::RETAINED, retain::STORE].map(|f| dir.join(f)));
+        files.extend(study_plots::draw_envelopes(dir, title, &kept, rows).map_err(CliError::Failure)?);
+    }
     Ok(files)
 }
 
