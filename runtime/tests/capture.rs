@@ -11,12 +11,12 @@ mod common;
 use common::{continuous, generic, momentum_from_state, scenario};
 use spacearm_runtime::capture::sequence::CONTACT_IMPULSE;
 use spacearm_runtime::capture::target::{self, TargetState};
-use spacearm_runtime::capture::{CaptureOutcome, CaptureReport, CaptureRun};
+use spacearm_runtime::capture::{CaptureReport, CaptureRun};
 use spacearm_runtime::control::rotation::rotation_vector;
 use spacearm_runtime::nalgebra::Vector3;
 use spacearm_runtime::scenario::Scenario;
 use spacearm_runtime::sim::Recorder;
-use spacearm_runtime::study::METRICS;
+use spacearm_runtime::study::{METRICS, RunOutcome};
 use std::sync::OnceLock;
 
 /// Runs a capture on the generic backend, recording every `every` steps.
@@ -272,9 +272,9 @@ fn continuous_mode_gives_the_same_capture() {
 fn a_capture_outcome_gives_the_studys_metrics_in_order() {
     let mut s = scenario("capture");
     s.duration = 3.0;
-    let out: CaptureOutcome = CaptureRun::new(&s, generic(&s)).unwrap().run(&mut ()).into();
+    let out: RunOutcome = CaptureRun::new(&s, generic(&s)).unwrap().run(&mut ()).into();
     assert!(out.success, "{:?}", out.reason);
-    let names: Vec<_> = out.metrics.iter().map(|(n, _)| *n).collect();
+    let names: Vec<_> = out.metrics.iter().map(|(n, _)| n.as_str()).collect();
     assert_eq!(names, METRICS);
     assert!(out.metrics.iter().all(|(_, v)| v.is_finite()), "{:?}", out.metrics);
 }

@@ -32,6 +32,54 @@ use crate::control::base::FuelMetrics;
 use crate::dynamics::momentum::Momentum;
 use crate::sim::{Sample, Sink};
 
+/// A per-run metric of a capture: a column of a study's `runs.csv` and a
+/// key of `summary.json`, named once here.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Metric {
+    TimeToGrasp,
+    PeakContactForce,
+    PeakContactTorque,
+    MaxBasePositionDev,
+    MaxBaseAttitudeDev,
+    FinalTargetRate,
+    ThrusterImpulse,
+    PeakJointTorque,
+    MinSingularValueJh,
+    MomentumError,
+}
+
+impl Metric {
+    /// Every metric, in `runs.csv` order.
+    pub const ALL: [Metric; 10] = [
+        Metric::TimeToGrasp,
+        Metric::PeakContactForce,
+        Metric::PeakContactTorque,
+        Metric::MaxBasePositionDev,
+        Metric::MaxBaseAttitudeDev,
+        Metric::FinalTargetRate,
+        Metric::ThrusterImpulse,
+        Metric::PeakJointTorque,
+        Metric::MinSingularValueJh,
+        Metric::MomentumError,
+    ];
+
+    /// Its name, with the unit: the column of `runs.csv`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Metric::TimeToGrasp => "time_to_grasp_s",
+            Metric::PeakContactForce => "peak_contact_force_n",
+            Metric::PeakContactTorque => "peak_contact_torque_nm",
+            Metric::MaxBasePositionDev => "max_base_position_dev_m",
+            Metric::MaxBaseAttitudeDev => "max_base_attitude_dev_deg",
+            Metric::FinalTargetRate => "final_target_rate_deg_s",
+            Metric::ThrusterImpulse => "thruster_impulse_ns",
+            Metric::PeakJointTorque => "peak_joint_torque_nm",
+            Metric::MinSingularValueJh => "min_singular_value_jh",
+            Metric::MomentumError => "momentum_error",
+        }
+    }
+}
+
 /// Where the run started.
 #[derive(Debug, Clone, Copy)]
 struct Start {
@@ -256,21 +304,26 @@ impl CaptureProbe<'_> {
 }
 
 impl CaptureReport {
-    /// The per-run metrics of the issue, in the study's `runs.csv` order
-    /// (`crate::study::METRICS`); NaN where the run did not get there.
-    pub fn metrics(&self) -> Vec<(&'static str, f64)> {
-        vec![
-            ("time_to_grasp_s", self.time_to_grasp_s.unwrap_or(f64::NAN)),
-            ("peak_contact_force_n", self.peak_contact_force_n),
-            ("peak_contact_torque_nm", self.peak_contact_torque_nm),
-            ("max_base_position_dev_m", self.max_base_position_dev_m),
-            ("max_base_attitude_dev_deg", self.max_base_attitude_dev_deg),
-            ("final_target_rate_deg_s", self.final_target_rate_deg_s),
-            ("thruster_impulse_ns", self.thruster_impulse_ns),
-            ("peak_joint_torque_nm", self.peak_joint_torque_nm),
-            ("min_singular_value_jh", self.min_singular_value_jh.unwrap_or(f64::NAN)),
-            ("momentum_error", self.momentum_error),
-        ]
+    /// The per-run metrics, in `runs.csv` order ([`Metric::ALL`]); NaN
+    /// where the run did not get there.
+    pub fn metrics(&self) -> Vec<(Metric, f64)> {
+        Metric::ALL.iter().map(|&m| (m, self.value(m))).collect()
+    }
+
+    /// The value of metric `m` (NaN where the run did not get there).
+    pub fn value(&self, m: Metric) -> f64 {
+        match m {
+            Metric::TimeToGrasp => self.time_to_grasp_s.unwrap_or(f64::NAN),
+            Metric::PeakContactForce => self.peak_contact_force_n,
+            Metric::PeakContactTorque => self.peak_contact_torque_nm,
+            Metric::MaxBasePositionDev => self.max_base_position_dev_m,
+            Metric::MaxBaseAttitudeDev => self.max_base_attitude_dev_deg,
+            Metric::FinalTargetRate => self.final_target_rate_deg_s,
+            Metric::ThrusterImpulse => self.thruster_impulse_ns,
+            Metric::PeakJointTorque => self.peak_joint_torque_nm,
+            Metric::MinSingularValueJh => self.min_singular_value_jh.unwrap_or(f64::NAN),
+            Metric::MomentumError => self.momentum_error,
+        }
     }
 
     /// Further metrics of `summary.json`.
@@ -294,7 +347,8 @@ impl CaptureReport {
         if let Some(r) = &self.reason {
             map.insert("reason".into(), json!(r));
         }
-        for (k, v) in self.metrics().into_iter().chain(self.extra_metrics()) {
+        let metrics = self.metrics().into_iter().map(|(m, v)| (m.name(), v));
+        for (k, v) in metrics.chain(self.extra_metrics()) {
             let value = if v.is_finite() { json!(v) } else { Value::Null };
             map.insert(k.into(), value);
         }

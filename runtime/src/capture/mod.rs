@@ -166,9 +166,9 @@
 //!
 //! A study varies a capture the one way it varies any scenario: by editing
 //! the scenario's YAML tree (`study::document`). [`CaptureRun`] runs one
-//! capture of the parsed scenario; its report converts into a
-//! [`CaptureOutcome`]: success, the reason of a failure, and the metrics in
-//! the study's `METRICS` order ([`metrics`] defines them). Its step loop
+//! capture of the parsed scenario; its report converts into the study's
+//! row (`study::RunOutcome`): success, the reason of a failure, and the
+//! metrics of [`Metric::ALL`] (each named once, by [`Metric::name`]). Its step loop
 //! allocates nothing (`runtime/tests/allocation.rs`).
 
 pub mod grasp;
@@ -178,7 +178,7 @@ pub mod sequence;
 pub mod spec;
 pub mod target;
 
-pub use metrics::{CaptureProbe, CaptureReport};
+pub use metrics::{CaptureProbe, CaptureReport, Metric};
 pub use sequence::CaptureWorld;
 pub use spec::{CaptureSpec, GraspSpec, HandleOffset, TargetSpec};
 
@@ -230,41 +230,5 @@ impl CaptureRun {
         let stopped = self.sim.run(&mut probe).err().map(|e| format!("the run stopped: {e}"));
         let fuel = self.sim.base_controller().map(|b| b.metrics());
         probe.report(fuel, stopped, self.threshold_deg_s)
-    }
-}
-
-/// How one capture ended: the interface of Monte-Carlo studies.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CaptureOutcome {
-    /// Grasped, run to the end, and the target's final rate below the threshold.
-    pub success: bool,
-    /// Why not, when not.
-    pub reason: Option<String>,
-    /// The metrics of the issue in `study::METRICS` order (empty if the run
-    /// could not be set up; NaN for a metric the run did not reach).
-    pub metrics: Vec<(&'static str, f64)>,
-    /// Further metrics (`final_base_attitude_dev_deg`, ...; see [`metrics`]).
-    pub extra_metrics: Vec<(&'static str, f64)>,
-}
-
-impl CaptureOutcome {
-    pub(crate) fn failed(reason: String) -> Self {
-        CaptureOutcome {
-            success: false,
-            reason: Some(reason),
-            metrics: Vec::new(),
-            extra_metrics: Vec::new(),
-        }
-    }
-}
-
-impl From<CaptureReport> for CaptureOutcome {
-    fn from(r: CaptureReport) -> Self {
-        CaptureOutcome {
-            success: r.success,
-            metrics: r.metrics(),
-            extra_metrics: r.extra_metrics(),
-            reason: r.reason,
-        }
     }
 }

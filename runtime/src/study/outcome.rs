@@ -4,21 +4,19 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use super::retain::{History, RetainSpec};
 use super::sampling::SampledParameters;
+use crate::capture::{CaptureReport, Metric};
 
 /// The per-run metrics of a capture (the keys of the capture's `summary.json`),
-/// in `runs.csv` order.
-pub const METRICS: [&str; 10] = [
-    "time_to_grasp_s",
-    "peak_contact_force_n",
-    "peak_contact_torque_nm",
-    "max_base_position_dev_m",
-    "max_base_attitude_dev_deg",
-    "final_target_rate_deg_s",
-    "thruster_impulse_ns",
-    "peak_joint_torque_nm",
-    "min_singular_value_jh",
-    "momentum_error",
-];
+/// in `runs.csv` order: the names of [`Metric::ALL`].
+pub const METRICS: [&str; 10] = {
+    let mut names = [""; 10];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = Metric::ALL[i].name();
+        i += 1;
+    }
+    names
+};
 
 /// How one run ended.
 #[derive(Debug, Clone, PartialEq)]
@@ -64,6 +62,21 @@ impl RunOutcome {
     /// The value of `name`, if reported.
     pub fn metric(&self, name: &str) -> Option<f64> {
         self.metrics.iter().find(|(n, _)| n == name).map(|(_, v)| *v)
+    }
+}
+
+impl From<CaptureReport> for RunOutcome {
+    /// A capture's row: its verdict and every metric of [`Metric::ALL`].
+    fn from(r: CaptureReport) -> Self {
+        let metrics = r
+            .metrics()
+            .into_iter()
+            .map(|(m, v)| (m.name().to_string(), v))
+            .collect();
+        match r.reason {
+            None if r.success => RunOutcome::success(metrics),
+            reason => RunOutcome::failure(reason.unwrap_or_else(|| "capture failed".into()), metrics),
+        }
     }
 }
 

@@ -23,7 +23,7 @@ use super::outcome::{RunCapture, RunOutcome};
 use super::retain::{History, RetainSpec, Source};
 use super::sampling::SampledParameters;
 use super::spec::Study;
-use crate::capture::{CaptureOutcome, CaptureRun};
+use crate::capture::{CaptureRun, Metric};
 use crate::description::RobotDescription;
 use crate::dynamics::Dynamics;
 use crate::dynamics::momentum::Momentum;
@@ -143,9 +143,9 @@ impl<'a> ScenarioRunner<'a> {
                         Some(rec) => run.run(rec),
                         None => run.run(&mut ()),
                     };
-                    (capture_outcome(report.into()), rec)
+                    (report.into(), rec)
                 }
-                Err(e) => (capture_outcome(CaptureOutcome::failed(format!("set-up: {e}"))), None),
+                Err(e) => (RunOutcome::failure(format!("set-up: {e}"), Vec::new()), None),
             };
         }
         let mut sim = match scenario.simulation(dynamics) {
@@ -227,15 +227,6 @@ impl Sink for Decimated<'_> {
     }
 }
 
-/// A capture's outcome as a study row.
-fn capture_outcome(c: crate::capture::CaptureOutcome) -> RunOutcome {
-    let metrics = c.metrics.into_iter().map(|(k, v)| (k.to_string(), v)).collect();
-    match (c.success, c.reason) {
-        (true, _) => RunOutcome::success(metrics),
-        (false, reason) => RunOutcome::failure(reason.unwrap_or_else(|| "capture failed".into()), metrics),
-    }
-}
-
 /// The metrics any simulation gives, gathered sample by sample.
 #[derive(Debug, Default)]
 pub struct BaseMetrics {
@@ -274,14 +265,14 @@ impl BaseMetrics {
             return Vec::new();
         }
         let mut m = vec![
-            ("max_base_position_dev_m".to_string(), self.position),
-            ("max_base_attitude_dev_deg".to_string(), self.attitude),
-            ("peak_joint_torque_nm".to_string(), self.torque),
-            ("momentum_error".to_string(), self.momentum),
+            (Metric::MaxBasePositionDev, self.position),
+            (Metric::MaxBaseAttitudeDev, self.attitude),
+            (Metric::PeakJointTorque, self.torque),
+            (Metric::MomentumError, self.momentum),
         ];
         if let Some(s) = self.sigma {
-            m.push(("min_singular_value_jh".to_string(), s));
+            m.push((Metric::MinSingularValueJh, s));
         }
-        m
+        m.into_iter().map(|(k, v)| (k.name().to_string(), v)).collect()
     }
 }

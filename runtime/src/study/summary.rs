@@ -11,11 +11,12 @@ use serde::{Deserialize, Serialize};
 
 use super::stats::{Z95, halves, percentile, point_biserial, wilson};
 use super::table::{Columns, Row};
+use crate::capture::Metric;
 
 /// How many worst runs are listed per metric.
 pub const WORST: usize = 5;
 /// Metrics whose worst runs are listed.
-pub const WORST_BY: [&str; 2] = ["peak_contact_force_n", "max_base_attitude_dev_deg"];
+pub const WORST_BY: [&str; 2] = [Metric::PeakContactForce.name(), Metric::MaxBaseAttitudeDev.name()];
 /// How many failed runs are listed.
 pub const FAILED_LISTED: usize = 20;
 
