@@ -9,7 +9,7 @@ use std::path::Path;
 use common::{simulate, workspace};
 
 use spacearm::backend::{self, Backend};
-use spacearm::runtime::capture::CaptureRun;
+use spacearm::runtime::scenario::CaptureRun;
 use spacearm::runtime::scenario::Scenario;
 use spacearm::runtime::sim::Recorder;
 use spacearm::runtime::study::{METRICS, Study};

@@ -9,7 +9,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use common::{continuous, generic, scenario};
-use spacearm_runtime::capture::CaptureRun;
+use spacearm_runtime::scenario::CaptureRun;
 use spacearm_runtime::scenario::Scenario;
 use spacearm_runtime::sim::Recorder;
 

@@ -9,11 +9,12 @@
 mod common;
 
 use common::{continuous, generic, momentum_from_state, scenario};
+use spacearm_runtime::capture::CaptureReport;
 use spacearm_runtime::capture::sequence::CONTACT_IMPULSE;
 use spacearm_runtime::capture::target::{self, TargetState};
-use spacearm_runtime::capture::{CaptureReport, CaptureRun};
 use spacearm_runtime::control::rotation::rotation_vector;
 use spacearm_runtime::nalgebra::Vector3;
+use spacearm_runtime::scenario::CaptureRun;
 use spacearm_runtime::scenario::Scenario;
 use spacearm_runtime::sim::Recorder;
 use spacearm_runtime::study::{METRICS, RunOutcome};

@@ -11,9 +11,9 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressStyle};
 use spacearm_runtime::capture::target::Handle;
-use spacearm_runtime::capture::{CaptureReport, CaptureRun, CaptureWorld};
+use spacearm_runtime::capture::{CaptureReport, CaptureWorld};
 use spacearm_runtime::control::ControlError;
-use spacearm_runtime::scenario::{AnalyticResponse, Rate, Scenario};
+use spacearm_runtime::scenario::{AnalyticResponse, CaptureRun, Rate, Scenario};
 use spacearm_runtime::sim::log::{Row, RowLayout};
 use spacearm_runtime::sim::{Recorder, Sample, SimError, Sink, StateLayout};
 use spacearm_runtime::study;

@@ -37,6 +37,7 @@
 //! rates so that every tip starts at rest in inertial space
 //! (Jm qdot = -Jb [v0; w0] per arm, minimum-norm for redundant arms).
 
+mod capture_run;
 mod error;
 mod parse;
 
@@ -44,6 +45,7 @@ use std::path::PathBuf;
 
 use nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3, Vector6};
 
+pub use capture_run::CaptureRun;
 pub use error::ScenarioError;
 
 /// The most integrator steps of one run (about three hours at 10 us a step).

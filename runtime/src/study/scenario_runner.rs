@@ -23,11 +23,12 @@ use super::outcome::{RunCapture, RunOutcome};
 use super::retain::{History, RetainSpec, Source};
 use super::sampling::SampledParameters;
 use super::spec::Study;
-use crate::capture::{CaptureRun, Metric};
+use crate::capture::Metric;
+
 use crate::description::RobotDescription;
 use crate::dynamics::Dynamics;
 use crate::dynamics::momentum::Momentum;
-use crate::scenario::Scenario;
+use crate::scenario::{CaptureRun, Scenario};
 use crate::sim::{Recorder, Sample, Sink, Watchdog};
 
 /// Builds the dynamics of a robot on the chosen backend.
