@@ -8,9 +8,10 @@ use rand_chacha::ChaCha8Rng;
 use spacearm::generated::{GeneratedDynamics, ROBOTS};
 use spacearm::runtime::control::{
     ArmImpedance, ControlError, ControlInput, ImpedanceConfig, ImpedanceController, JointController, SingularityAction,
-    SingularityPolicy, Snapshot, Task, TipReference,
+    SingularityPolicy, Task, TipReference,
 };
 use spacearm::runtime::nalgebra::{DMatrix, UnitQuaternion, Vector3};
+use spacearm::runtime::snapshot::Snapshot;
 use spacearm::runtime::{Dynamics, GenericDynamics, Model, RobotDescription};
 
 fn backends(robot: &spacearm::generated::GeneratedRobot) -> (Model, GeneratedDynamics, GenericDynamics) {

@@ -7,6 +7,7 @@ pub mod capture;
 pub mod control;
 pub mod scenario;
 pub mod sim;
+pub mod snapshot;
 pub mod study;
 
 use spacearm_core::yaml_error;

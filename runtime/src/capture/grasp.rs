@@ -57,8 +57,8 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::target::{HandleMotion, TargetState};
-use crate::control::TipMotion;
 use crate::control::rotation::rotation_vector;
+use crate::snapshot::TipMotion;
 
 /// Limits of the capture envelope.
 #[derive(Debug, Clone, Copy, PartialEq)]

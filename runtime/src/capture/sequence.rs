@@ -14,8 +14,9 @@ use super::grasp::{Contact, Envelope, HandState, HandleDeviation};
 use super::sensor::ForceSensors;
 use super::spec::{CaptureSpec, TargetSpec};
 use super::target::{self, Handle, HandleMotion, TargetBody, TargetState};
-use crate::control::{ArmImpedance, ControlError, TipMotion, TipReference};
+use crate::control::{ArmImpedance, ControlError, TipReference};
 use crate::sim::{ControlStep, Environment, ExternalLoads, ScheduledLoads, StageTime};
+use crate::snapshot::TipMotion;
 
 /// Index of the contact impulse in the environment states.
 pub const CONTACT_IMPULSE: std::ops::Range<usize> = target::STATES..target::STATES + 6;
@@ -167,7 +168,7 @@ impl CaptureWorld {
         &mut self,
         at: StageTime,
         s: &TargetState,
-        robot: &crate::control::Snapshot,
+        robot: &crate::snapshot::Snapshot,
         loads: &mut ExternalLoads,
     ) -> (Vector3<f64>, Vector3<f64>, [f64; 6]) {
         let (mut force, mut torque, mut impulse) = (Vector3::zeros(), Vector3::zeros(), [0.0; 6]);
@@ -234,7 +235,7 @@ impl Environment for CaptureWorld {
         &mut self,
         at: StageTime,
         states: &[f64],
-        robot: &crate::control::Snapshot,
+        robot: &crate::snapshot::Snapshot,
         loads: &mut ExternalLoads,
         rates: &mut [f64],
     ) {

@@ -58,9 +58,9 @@ use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
 use super::linalg::{self, Lu};
 use super::rotation::{left_jacobian, left_jacobian_inverse, left_jacobian_inverse_rate, rotation_vector};
 use super::singularity::SingularityMonitor;
-use super::snapshot::TipMotion;
 use super::{ControlError, ControlInput, JointController, TipReference};
 use crate::model::Model;
+use crate::snapshot::TipMotion;
 
 /// Which tip coordinates an arm's impedance acts on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -523,8 +523,8 @@ impl JointController for ImpedanceController {
 mod tests {
     use super::*;
     use crate::RobotDescription;
-    use crate::control::snapshot::Snapshot;
     use crate::dynamics::{Dynamics, ForwardDynamics, GenericDynamics};
+    use crate::snapshot::Snapshot;
     use nalgebra::UnitQuaternion;
 
     /// A base with one arm of `links` joints whose axes alternate z, y, x.

@@ -19,14 +19,14 @@ pub mod impedance;
 pub(crate) mod linalg;
 pub mod rotation;
 pub mod singularity;
-pub mod snapshot;
 
 use nalgebra::{Matrix3, Vector3};
+
+use crate::snapshot::{Snapshot, TipMotion};
 
 pub use impedance::{
     ArmImpedance, ImpedanceConfig, ImpedanceController, SingularityAction, SingularityPolicy, Task, TipDeviation,
 };
-pub use snapshot::{Snapshot, TipMotion};
 
 /// Where a tip's impedance is anchored: a frame moving in inertial space
 /// (fixed for the static-load test; following a grasp handle during capture).

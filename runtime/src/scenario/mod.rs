@@ -54,12 +54,13 @@ pub const MAX_STEPS: usize = 1_000_000_000;
 use crate::capture::{CaptureSpec, CaptureWorld};
 use crate::control::analytic::{ComponentResponse, SecondOrder};
 use crate::control::base::{BaseControlParams, BaseController, BaseReference, RigidBodyPlant};
-use crate::control::{ArmImpedance, ImpedanceConfig, ImpedanceController, JointController, Snapshot, Task};
+use crate::control::{ArmImpedance, ImpedanceConfig, ImpedanceController, JointController, Task};
 use crate::description::RobotDescription;
 use crate::dynamics::Dynamics;
 use crate::sim::{
     ControlRate, Environment, InitialConditions, Load, LoadKind, ScheduledLoads, SimError, Simulation, Timing,
 };
+use crate::snapshot::Snapshot;
 
 /// A validated scenario.
 #[derive(Debug, Clone, PartialEq)]

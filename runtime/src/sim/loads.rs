@@ -17,7 +17,8 @@ use std::any::Any;
 
 use nalgebra::Vector3;
 
-use crate::control::{ControlError, JointController, Snapshot, TipReference};
+use crate::control::{ControlError, JointController, TipReference};
+use crate::snapshot::Snapshot;
 
 /// Wrenches and joint torques the environment applies to the robot.
 #[derive(Debug, Clone, PartialEq)]

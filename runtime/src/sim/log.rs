@@ -9,8 +9,9 @@ use nalgebra::Vector3;
 use super::loads::{Environment, ExternalLoads};
 use super::state::{StateLayout, StateView};
 use crate::control::singularity::MIN_TRACKING_TOLERANCE;
-use crate::control::{JointController, Snapshot, TipDeviation};
+use crate::control::{JointController, TipDeviation};
 use crate::dynamics::momentum::Momentum;
+use crate::snapshot::Snapshot;
 
 /// The simulation at one logged instant.
 #[derive(Debug, Clone, Copy)]

@@ -10,7 +10,7 @@
 //!   and the no-op sink `()`.
 //! - [`simulator`]: the step loop.
 //!
-//! Every integrator stage evaluates the robot once ([`crate::control::Snapshot`]:
+//! Every integrator stage evaluates the robot once ([`crate::snapshot::Snapshot`]:
 //! M, C, J, tip poses and velocities) and shares it between the environment,
 //! the controller and the plant's forward dynamics
 //! eta' = M^-1 ([Fb; tau] + J^T Fh_b - C). The controller is either sampled

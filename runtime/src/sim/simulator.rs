@@ -32,10 +32,11 @@ use super::loads::{ControlStep, Environment, ExternalLoads, StageTime};
 use super::log::{Sample, Sink};
 use super::state::{InitialConditions, StateLayout, StateView, normalize_quaternion};
 use crate::control::base::{BaseController, BaseFeedback, BaseReference};
-use crate::control::{ControlError, ControlInput, JointController, Snapshot, TipDeviation, TipReference};
+use crate::control::{ControlError, ControlInput, JointController, TipDeviation, TipReference};
 use crate::dynamics::momentum::{base_momentum, inertial_momentum};
 use crate::dynamics::{Dynamics, base_pose_rate};
 use crate::model::Model;
+use crate::snapshot::Snapshot;
 
 /// When the joint controller is evaluated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
