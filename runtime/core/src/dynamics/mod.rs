@@ -44,10 +44,14 @@ impl TipJacobian {
     /// `joints` (indices into qdot).
     pub fn twist(&self, eta: &[f64], joints: Range<usize>) -> Vector6<f64> {
         let mut twist = self.base * Vector6::from_column_slice(&eta[..6]);
-        for (c, j) in joints.enumerate() {
-            let qd = eta[6 + j];
-            for r in 0..6 {
-                twist[r] += self.joints[(r, c)] * qd;
+        for (col, qd) in self
+            .joints
+            .as_slice()
+            .chunks_exact(6)
+            .zip(&eta[6 + joints.start..6 + joints.end])
+        {
+            for (t, j) in twist.iter_mut().zip(col) {
+                *t += j * qd;
             }
         }
         twist
@@ -60,8 +64,13 @@ impl TipJacobian {
         for (f, g) in force[..6].iter_mut().zip(base.iter()) {
             *f += g;
         }
-        for (c, j) in joints.enumerate() {
-            force[6 + j] += self.joints.column(c).dot(w);
+        for (col, f) in self
+            .joints
+            .as_slice()
+            .chunks_exact(6)
+            .zip(&mut force[6 + joints.start..6 + joints.end])
+        {
+            *f += col.iter().zip(w.iter()).map(|(j, w)| j * w).sum::<f64>();
         }
     }
 
