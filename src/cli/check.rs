@@ -9,7 +9,7 @@ use super::{CliError, load_robot};
 /// Validate a robot description and print a summary (arms, joints, mass, DOF).
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Robot description (YAML, SPEC section 2).
+    /// Robot description: YAML (SPEC section 2), or a URDF imported with the options of its companion file NAME.import (docs/urdf.md).
     robot: PathBuf,
 }
 

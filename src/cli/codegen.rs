@@ -8,7 +8,7 @@ use super::{CliError, load_robot, write_output};
 /// with a header of operation counts per function.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Robot description (YAML, SPEC section 2).
+    /// Robot description: YAML (SPEC section 2), or a URDF imported with the options of its companion file NAME.import (docs/urdf.md).
     robot: PathBuf,
     /// Write to this file instead of standard output.
     #[arg(short, long)]

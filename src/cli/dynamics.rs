@@ -17,7 +17,7 @@ use crate::backend::{self, Backend};
 /// base-frame components; M eta' + C = [F0; T0; tau].
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Robot description (YAML, SPEC section 2).
+    /// Robot description: YAML (SPEC section 2), or a URDF imported with the options of its companion file NAME.import (docs/urdf.md).
     robot: PathBuf,
     /// Joint angles q (rad), comma-separated, n values; zeros if omitted.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
