@@ -6,6 +6,7 @@
 
 pub mod description;
 pub mod dynamics;
+pub mod input_error;
 pub mod model;
 pub mod scalar;
 pub mod spatial;

@@ -9,6 +9,7 @@ use serde::Deserialize;
 use super::grasp::{Contact, Envelope};
 use super::sensor::SensorSpec;
 use crate::description::RobotDescription;
+use crate::input_error::Check;
 use crate::scenario::ScenarioError;
 
 /// The target as the scenario gives it.
@@ -164,39 +165,13 @@ struct RawForceSensor {
     filter_hz: Option<f64>,
 }
 
-/// Validation with the scenario file's name for the errors.
-struct Check<'a> {
-    file: &'a str,
+/// Validation of the capture sections, with the scenario file's name for
+/// the errors.
+struct Reader<'a> {
+    check: Check<'a>,
 }
 
-impl Check<'_> {
-    fn err(&self, field: impl Into<String>, message: impl Into<String>) -> ScenarioError {
-        ScenarioError::invalid(self.file, field, message)
-    }
-
-    fn positive(&self, field: &str, x: f64) -> Result<f64, ScenarioError> {
-        if x > 0.0 && x.is_finite() {
-            Ok(x)
-        } else {
-            Err(self.err(field, format!("must be > 0, got {x}")))
-        }
-    }
-
-    fn non_negative(&self, field: &str, x: f64) -> Result<f64, ScenarioError> {
-        if x >= 0.0 && x.is_finite() {
-            Ok(x)
-        } else {
-            Err(self.err(field, format!("must be >= 0, got {x}")))
-        }
-    }
-
-    fn vector(&self, field: &str, v: [f64; 3]) -> Result<Vector3<f64>, ScenarioError> {
-        match v.iter().position(|x| !x.is_finite()) {
-            Some(i) => Err(self.err(format!("{field}[{i}]"), format!("must be finite, got {}", v[i]))),
-            None => Ok(Vector3::from(v)),
-        }
-    }
-
+impl Reader<'_> {
     fn inertia(&self, raw: &RawInertia) -> Result<Matrix3<f64>, ScenarioError> {
         let i = Matrix3::new(
             raw.ixx, raw.ixy, raw.ixz, raw.ixy, raw.iyy, raw.iyz, raw.ixz, raw.iyz, raw.izz,
@@ -208,7 +183,7 @@ impl Check<'_> {
         if physical {
             Ok(i)
         } else {
-            Err(self.err(
+            Err(self.check.err(
                 "target.inertia",
                 format!(
                     "must be positive definite with principal moments satisfying the triangle inequality, got principal moments {:?}",
@@ -224,7 +199,7 @@ impl Check<'_> {
         if norm.is_finite() && (norm - 1.0).abs() <= 1e-6 {
             Ok(UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z)))
         } else {
-            Err(self.err(
+            Err(self.check.err(
                 "target.attitude",
                 format!("must be a unit quaternion [w, x, y, z] (norm {norm})"),
             ))
@@ -241,15 +216,16 @@ impl Check<'_> {
             let field = format!("target.handles.{name}");
             let Some(a) = robot.arms.iter().position(|a| a.name == name) else {
                 let names: Vec<_> = robot.arms.iter().map(|a| a.name.as_str()).collect();
-                return Err(self.err(
+                return Err(self.check.err(
                     field,
                     format!("robot {} has no arm '{name}' (arms: {})", robot.name, names.join(", ")),
                 ));
             };
             out[a] = HandleOffset {
-                position: self.vector(&format!("{field}.offset"), h.offset)?,
+                position: self.check.finite_vector(&format!("{field}.offset"), h.offset)?,
                 rotation: self
-                    .vector(&format!("{field}.rotation_deg"), h.rotation_deg)?
+                    .check
+                    .finite_vector(&format!("{field}.rotation_deg"), h.rotation_deg)?
                     .map(f64::to_radians),
             };
         }
@@ -257,24 +233,21 @@ impl Check<'_> {
     }
 
     fn target(&self, raw: RawTarget, robot: &RobotDescription) -> Result<TargetSpec, ScenarioError> {
-        let axis = self.vector("target.spin_axis", raw.spin_axis)?;
+        let axis = self.check.finite_vector("target.spin_axis", raw.spin_axis)?;
         if axis.norm() < 1e-9 {
-            return Err(self.err("target.spin_axis", "must not be the zero vector"));
+            return Err(self.check.err("target.spin_axis", "must not be the zero vector"));
         }
-        let rate = raw.spin_rate_deg_s;
-        if !rate.is_finite() {
-            return Err(self.err("target.spin_rate_deg_s", format!("must be finite, got {rate}")));
-        }
+        let rate = self.check.finite("target.spin_rate_deg_s", raw.spin_rate_deg_s)?;
         Ok(TargetSpec {
-            mass: self.positive("target.mass", raw.mass)?,
+            mass: self.check.positive("target.mass", raw.mass)?,
             inertia: self.inertia(&raw.inertia)?,
             attitude: self.attitude(raw.attitude)?,
-            com: self.vector("target.com", raw.com)?,
-            velocity: self.vector("target.velocity", raw.velocity)?,
+            com: self.check.finite_vector("target.com", raw.com)?,
+            velocity: self.check.finite_vector("target.velocity", raw.velocity)?,
             spin_axis: axis.normalize(),
             spin_rate: rate.to_radians(),
             handles: self.handles(raw.handles, robot)?,
-            grasp_offset: self.vector("target.grasp_offset", raw.grasp_offset)?,
+            grasp_offset: self.check.finite_vector("target.grasp_offset", raw.grasp_offset)?,
         })
     }
 
@@ -282,19 +255,26 @@ impl Check<'_> {
         let e = &raw.envelope;
         Ok(GraspSpec {
             contact: Contact {
-                stiffness_force: self.positive("grasp.stiffness.force", raw.stiffness.force)?,
-                stiffness_torque: self.positive("grasp.stiffness.torque", raw.stiffness.torque)?,
-                damping_force: self.non_negative("grasp.damping.force", raw.damping.force)?,
-                damping_torque: self.non_negative("grasp.damping.torque", raw.damping.torque)?,
+                stiffness_force: self.check.positive("grasp.stiffness.force", raw.stiffness.force)?,
+                stiffness_torque: self.check.positive("grasp.stiffness.torque", raw.stiffness.torque)?,
+                damping_force: self.check.non_negative("grasp.damping.force", raw.damping.force)?,
+                damping_torque: self.check.non_negative("grasp.damping.torque", raw.damping.torque)?,
             },
             envelope: Envelope {
-                position: self.positive("grasp.envelope.position", e.position)?,
-                angle: self.positive("grasp.envelope.angle_deg", e.angle_deg)?.to_radians(),
-                velocity: self.positive("grasp.envelope.velocity", e.velocity)?,
-                rate: self.positive("grasp.envelope.rate_deg_s", e.rate_deg_s)?.to_radians(),
+                position: self.check.positive("grasp.envelope.position", e.position)?,
+                angle: self
+                    .check
+                    .positive("grasp.envelope.angle_deg", e.angle_deg)?
+                    .to_radians(),
+                velocity: self.check.positive("grasp.envelope.velocity", e.velocity)?,
+                rate: self
+                    .check
+                    .positive("grasp.envelope.rate_deg_s", e.rate_deg_s)?
+                    .to_radians(),
             },
-            dwell: self.non_negative("grasp.dwell", raw.dwell)?,
+            dwell: self.check.non_negative("grasp.dwell", raw.dwell)?,
             success_rate: self
+                .check
                 .positive("grasp.success_rate_deg_s", raw.success_rate_deg_s)?
                 .to_radians(),
         })
@@ -306,12 +286,12 @@ impl Check<'_> {
         };
         let f = raw.force;
         Ok(SensorSpec {
-            force_noise_std: self.non_negative("sensors.force.noise_std_n", f.noise_std_n)?,
-            torque_noise_std: self.non_negative("sensors.force.noise_std_nm", f.noise_std_nm)?,
+            force_noise_std: self.check.non_negative("sensors.force.noise_std_n", f.noise_std_n)?,
+            torque_noise_std: self.check.non_negative("sensors.force.noise_std_nm", f.noise_std_nm)?,
             noise_seed: f.noise_seed,
             filter_hz: f
                 .filter_hz
-                .map(|hz| self.positive("sensors.force.filter_hz", hz))
+                .map(|hz| self.check.positive("sensors.force.filter_hz", hz))
                 .transpose()?,
         })
     }
@@ -327,11 +307,12 @@ pub(crate) fn capture_spec(
     robot: &RobotDescription,
 ) -> Result<Option<CaptureSpec>, ScenarioError> {
     let check = Check { file };
+    let reader = Reader { check };
     match (target, grasp) {
         (Some(t), Some(g)) => Ok(Some(CaptureSpec {
-            target: check.target(t, robot)?,
-            grasp: check.grasp(g)?,
-            sensors: check.sensors(sensors)?,
+            target: reader.target(t, robot)?,
+            grasp: reader.grasp(g)?,
+            sensors: reader.sensors(sensors)?,
         })),
         (None, None) if sensors.is_none() => Ok(None),
         (None, None) => Err(check.err("sensors", "the force/torque sensors need a `target` and a `grasp`")),

@@ -37,14 +37,16 @@
 //! rates so that every tip starts at rest in inertial space
 //! (Jm qdot = -Jb [v0; w0] per arm, minimum-norm for redundant arms).
 
-mod error;
 mod parse;
 
 use std::path::PathBuf;
 
 use nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3, Vector6};
 
-pub use error::ScenarioError;
+/// Why a scenario could not be read: the input error of every reader (one
+/// line naming the file, the field and, where the YAML parser gives it, the
+/// line and column; a bad robot file is the field `robot`).
+pub type ScenarioError = spacearm_core::input_error::InputError;
 
 /// The most integrator steps of one run (about three hours at 10 us a step).
 pub const MAX_STEPS: usize = 1_000_000_000;

@@ -18,6 +18,7 @@ use crate::capture::spec::{RawGrasp, RawSensors, RawTarget, capture_spec};
 use crate::control::base::BaseControlParams;
 use crate::control::{ArmImpedance, ImpedanceConfig, SingularityAction, SingularityPolicy, Task};
 use crate::description::RobotDescription;
+use crate::input_error::Check;
 use crate::sim::{Load, LoadFrame, LoadKind};
 
 #[derive(Deserialize)]
@@ -331,10 +332,7 @@ impl Scenario {
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-            file: file.clone(),
-            source,
-        })?;
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::io(&file, source))?;
         let dir = path.parent().unwrap_or(Path::new("."));
         Self::from_yaml(&text, &file, dir)
     }
@@ -343,20 +341,16 @@ impl Scenario {
     /// errors and `dir` is the folder the robot path is relative to.
     pub fn from_yaml(text: &str, file: &str, dir: &Path) -> Result<Self, ScenarioError> {
         let raw: RawScenario = crate::yaml_error::parse(text).map_err(|e| ScenarioError::yaml(file, e))?;
-        Check { file }.scenario(raw, dir)
+        Reader { check: Check { file } }.scenario(raw, dir)
     }
 }
 
 /// Validation, with the scenario file's name for the errors.
-struct Check<'a> {
-    file: &'a str,
+struct Reader<'a> {
+    check: Check<'a>,
 }
 
-impl Check<'_> {
-    fn err(&self, field: impl Into<String>, message: impl Into<String>) -> ScenarioError {
-        ScenarioError::invalid(self.file, field, message)
-    }
-
+impl Reader<'_> {
     fn scenario(&self, raw: RawScenario, dir: &Path) -> Result<Scenario, ScenarioError> {
         if raw.name.is_empty()
             || !raw
@@ -364,7 +358,7 @@ impl Check<'_> {
                 .bytes()
                 .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'_')
         {
-            return Err(self.err(
+            return Err(self.check.err(
                 "name",
                 format!(
                     "must match [a-z0-9_]+ (it names the output folder), got '{}'",
@@ -373,14 +367,11 @@ impl Check<'_> {
             ));
         }
         let robot_file = dir.join(&raw.robot);
-        let robot = RobotDescription::from_file(&robot_file).map_err(|source| ScenarioError::Robot {
-            file: self.file.to_string(),
-            source,
-        })?;
-        let step = self.positive("integrator.step", raw.integrator.step)?;
-        let duration = self.positive("duration", raw.duration)?;
+        let robot = RobotDescription::from_file(&robot_file).map_err(|e| self.check.err("robot", e.to_string()))?;
+        let step = self.check.positive("integrator.step", raw.integrator.step)?;
+        let duration = self.check.positive("duration", raw.duration)?;
         if duration / step > MAX_STEPS as f64 {
-            return Err(self.err(
+            return Err(self.check.err(
                 "duration",
                 format!(
                     "{duration} s at a step of {step} s is {:.3e} integrator steps, more than the {MAX_STEPS:.0e} a run may take",
@@ -390,10 +381,10 @@ impl Check<'_> {
         }
         self.whole_multiple("duration", duration, step, "integrator steps")?;
         let controller = raw.controller.map(|c| self.controller(c, &robot, step)).transpose()?;
-        let capture = capture_spec(self.file, raw.target, raw.grasp, raw.sensors, &robot)?;
+        let capture = capture_spec(self.check.file, raw.target, raw.grasp, raw.sensors, &robot)?;
         self.capture_fits(capture.is_some(), controller.as_ref())?;
         if let Some(b) = &raw.base_control {
-            b.validate().map_err(|e| self.err(e.field, e.message))?;
+            b.validate().map_err(|e| self.check.err(e.field, e.message))?;
         }
         let loads = raw
             .loads
@@ -402,12 +393,12 @@ impl Check<'_> {
             .map(|(i, l)| self.load(i, l, &robot))
             .collect::<Result<_, _>>()?;
         if raw.outputs.decimation == 0 {
-            return Err(self.err("outputs.decimation", "must be >= 1"));
+            return Err(self.check.err("outputs.decimation", "must be >= 1"));
         }
         Ok(Scenario {
             name: raw.name,
             description: raw.description,
-            file: self.file.to_string(),
+            file: self.check.file.to_string(),
             initial: self.initial(raw.initial, &robot)?,
             robot_file,
             robot,
@@ -421,30 +412,16 @@ impl Check<'_> {
         })
     }
 
-    fn finite(&self, field: &str, x: f64) -> Result<f64, ScenarioError> {
-        if x.is_finite() {
-            Ok(x)
-        } else {
-            Err(self.err(field, format!("must be finite, got {x}")))
-        }
-    }
-
-    fn positive(&self, field: &str, x: f64) -> Result<f64, ScenarioError> {
-        if x > 0.0 && x.is_finite() {
-            Ok(x)
-        } else {
-            Err(self.err(field, format!("must be > 0, got {x}")))
-        }
-    }
-
     /// A finite 3-vector (position, velocity, force, ...) within +-1e9: far
     /// beyond, the tips' positions (r0 + R0 p) lose the millimetres the
     /// contact and the impedance act on.
     fn vector(&self, field: &str, v: [f64; 3]) -> Result<Vector3<f64>, ScenarioError> {
         for (i, x) in v.iter().enumerate() {
             let at = format!("{field}[{i}]");
-            if self.finite(&at, *x)?.abs() > 1e9 {
-                return Err(self.err(at, format!("must be within +-1e9 (SI units), got {x:?}")));
+            if self.check.finite(&at, *x)?.abs() > 1e9 {
+                return Err(self
+                    .check
+                    .err(at, format!("must be within +-1e9 (SI units), got {x:?}")));
             }
         }
         Ok(Vector3::from(v))
@@ -457,7 +434,9 @@ impl Check<'_> {
         if whole >= 1.0 && (ratio - whole).abs() <= 1e-9 * whole {
             Ok(whole as usize)
         } else {
-            Err(self.err(field, format!("must be a whole number of {of} ({a} / {b} = {ratio})")))
+            Err(self
+                .check
+                .err(field, format!("must be a whole number of {of} ({a} / {b} = {ratio})")))
         }
     }
 
@@ -473,11 +452,11 @@ impl Check<'_> {
         };
         let attitude = raw.base_attitude.unwrap_or([1.0, 0.0, 0.0, 0.0]);
         for (i, x) in attitude.iter().enumerate() {
-            self.finite(&format!("initial.base_attitude[{i}]"), *x)?;
+            self.check.finite(&format!("initial.base_attitude[{i}]"), *x)?;
         }
         let norm = attitude.iter().map(|x| x * x).sum::<f64>().sqrt();
         if (norm - 1.0).abs() > 1e-6 {
-            return Err(self.err(
+            return Err(self.check.err(
                 "initial.base_attitude",
                 format!("must be a unit quaternion [w, x, y, z] (norm {norm})"),
             ));
@@ -501,7 +480,7 @@ impl Check<'_> {
         let out = match values {
             PerJoint::Flat(v) => {
                 if v.len() != n {
-                    return Err(self.err(
+                    return Err(self.check.err(
                         field,
                         format!("robot {} has {n} joints, got {} values", robot.name, v.len()),
                     ));
@@ -513,7 +492,7 @@ impl Check<'_> {
                 for (name, v) in arms {
                     let (start, arm) = self.arm_offset(&format!("{field}.{name}"), &name, robot)?;
                     if v.len() != arm.links.len() {
-                        return Err(self.err(
+                        return Err(self.check.err(
                             format!("{field}.{name}"),
                             format!("arm '{name}' has {} joints, got {} values", arm.links.len(), v.len()),
                         ));
@@ -528,14 +507,14 @@ impl Check<'_> {
                 } else {
                     ""
                 };
-                return Err(self.err(
+                return Err(self.check.err(
                     field,
                     format!("expected a list of {n} numbers or a mapping by arm{rest}, got '{k}'"),
                 ));
             }
         };
         for (i, x) in out.iter().enumerate() {
-            self.finite(&format!("{field}[{i}]"), *x)?;
+            self.check.finite(&format!("{field}[{i}]"), *x)?;
         }
         Ok(out)
     }
@@ -544,7 +523,7 @@ impl Check<'_> {
     fn arm_index(&self, field: &str, name: &str, robot: &RobotDescription) -> Result<usize, ScenarioError> {
         robot.arms.iter().position(|a| a.name == name).ok_or_else(|| {
             let names: Vec<_> = robot.arms.iter().map(|a| a.name.as_str()).collect();
-            self.err(
+            self.check.err(
                 field,
                 format!("robot {} has no arm '{name}' (arms: {})", robot.name, names.join(", ")),
             )
@@ -574,7 +553,7 @@ impl Check<'_> {
         let rate = match imp.rate {
             RawRate::Continuous => Rate::Continuous,
             RawRate::Hz(hz) => {
-                let hz = self.positive(&format!("{field}.rate"), hz)?;
+                let hz = self.check.positive(&format!("{field}.rate"), hz)?;
                 let every = self.whole_multiple(
                     &format!("{field}.rate"),
                     1.0 / hz,
@@ -609,7 +588,7 @@ impl Check<'_> {
         for (arm, a) in robot.arms.iter().zip(&arms) {
             let dim = a.task.dim();
             if arm.links.len() < dim {
-                return Err(self.err(
+                return Err(self.check.err(
                     field,
                     format!(
                         "arm '{}' has {} joints, fewer than the {dim} tip coordinates of its impedance{}",
@@ -644,7 +623,7 @@ impl Check<'_> {
     fn post_grasp(&self, raw: &RawArmImpedance, arms: &[ArmImpedance]) -> Result<Vec<ArmImpedance>, ScenarioError> {
         let field = "controller.impedance.post_grasp";
         if raw.translation_only.is_some() {
-            return Err(self.err(
+            return Err(self.check.err(
                 format!("{field}.translation_only"),
                 "the task cannot change at the grasp; set translation_only on the impedance itself",
             ));
@@ -668,11 +647,11 @@ impl Check<'_> {
     /// A capture needs an impedance controller; post-grasp gains need a capture.
     fn capture_fits(&self, capture: bool, controller: Option<&ControllerSpec>) -> Result<(), ScenarioError> {
         match (capture, controller) {
-            (true, None) => Err(self.err(
+            (true, None) => Err(self.check.err(
                 "controller",
                 "a capture (`target`, `grasp`) needs `controller.impedance`: the tips follow the handles under impedance control",
             )),
-            (false, Some(c)) if c.post_grasp.is_some() => Err(self.err(
+            (false, Some(c)) if c.post_grasp.is_some() => Err(self.check.err(
                 "controller.impedance.post_grasp",
                 "applies once the hands hold a target: the scenario has no `target`",
             )),
@@ -688,14 +667,16 @@ impl Check<'_> {
             v if v.len() == 6 || (task == Task::Translation && v.len() == 3) => v.to_vec(),
             v => {
                 let want = if task == Task::Translation { "3 or 6" } else { "6" };
-                return Err(self.err(field, format!("expected a number or {want} numbers, got {}", v.len())));
+                return Err(self
+                    .check
+                    .err(field, format!("expected a number or {want} numbers, got {}", v.len())));
             }
         };
         let mut out = [fill; 6];
         for (i, x) in values.iter().enumerate() {
             let ok = x.is_finite() && if mass { *x > 0.0 } else { *x >= 0.0 };
             if !ok {
-                return Err(self.err(
+                return Err(self.check.err(
                     field,
                     format!(
                         "entry {i} must be {} and finite, got {x}",
@@ -711,7 +692,7 @@ impl Check<'_> {
     fn singularity(&self, s: RawSingularity) -> Result<SingularityPolicy, ScenarioError> {
         let field = "controller.impedance.singularity";
         if !(s.threshold >= 0.0 && s.threshold.is_finite()) {
-            return Err(self.err(
+            return Err(self.check.err(
                 format!("{field}.threshold"),
                 format!("must be >= 0, got {}", s.threshold),
             ));
@@ -719,13 +700,17 @@ impl Check<'_> {
         let action = match (s.action, s.damping) {
             (RawAction::Stop, None) => SingularityAction::Stop,
             (RawAction::Stop, Some(_)) => {
-                return Err(self.err(format!("{field}.damping"), "is only used with `action: damped`"));
+                return Err(self
+                    .check
+                    .err(format!("{field}.damping"), "is only used with `action: damped`"));
             }
             (RawAction::Damped, None) => {
-                return Err(self.err(format!("{field}.damping"), "`action: damped` needs `damping` (> 0)"));
+                return Err(self
+                    .check
+                    .err(format!("{field}.damping"), "`action: damped` needs `damping` (> 0)"));
             }
             (RawAction::Damped, Some(d)) => SingularityAction::Damped {
-                damping: self.positive(&format!("{field}.damping"), d)?,
+                damping: self.check.positive(&format!("{field}.damping"), d)?,
             },
         };
         Ok(SingularityPolicy {
@@ -736,12 +721,14 @@ impl Check<'_> {
 
     fn window(&self, field: &str, from: f64, until: Option<f64>) -> Result<(f64, Option<f64>), ScenarioError> {
         if !(from >= 0.0 && from.is_finite()) {
-            return Err(self.err(format!("{field}.from"), format!("must be >= 0, got {from}")));
+            return Err(self
+                .check
+                .err(format!("{field}.from"), format!("must be >= 0, got {from}")));
         }
         if let Some(u) = until
             && !(u > from && u.is_finite())
         {
-            return Err(self.err(
+            return Err(self.check.err(
                 format!("{field}.until"),
                 format!("must be after `from` ({from}), got {u}"),
             ));
@@ -784,7 +771,7 @@ impl Check<'_> {
                         Numbers::Scalar(x) => vec![x; n],
                         Numbers::List(v) if v.len() == n => v,
                         Numbers::List(v) => {
-                            return Err(self.err(
+                            return Err(self.check.err(
                                 field,
                                 format!("robot {} has {n} joints, got {} values", robot.name, v.len()),
                             ));
@@ -792,7 +779,7 @@ impl Check<'_> {
                     };
                     for (k, x) in values.iter().enumerate() {
                         if !x.is_finite() || (nonneg && *x < 0.0) {
-                            return Err(self.err(
+                            return Err(self.check.err(
                                 format!("{field}[{k}]"),
                                 format!("must be finite{}, got {x}", if nonneg { " and >= 0" } else { "" }),
                             ));
@@ -809,7 +796,7 @@ impl Check<'_> {
                 (kind, from, until)
             }
             _ => {
-                return Err(self.err(
+                return Err(self.check.err(
                     format!("loads[{i}]"),
                     "needs exactly one of `tip`, `base`, `joint_torques`",
                 ));

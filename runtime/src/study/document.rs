@@ -17,6 +17,7 @@ use serde_yaml::{Mapping, Value};
 
 use super::StudyError;
 use super::sampling::SampledParameters;
+use crate::input_error::InputError;
 use crate::scenario::{Scenario, ScenarioError};
 
 /// How deep `extends` chains may go (a guard against cycles).
@@ -312,11 +313,11 @@ impl ScenarioDocument {
 }
 
 fn read_text(path: &Path, file: &str) -> Result<String, StudyError> {
-    std::fs::read_to_string(path).map_err(|e| StudyError::unreadable(file, format!("cannot read the file: {e}")))
+    Ok(std::fs::read_to_string(path).map_err(|e| InputError::io(file, e))?)
 }
 
 fn parse_yaml(text: &str, file: &str) -> Result<Value, StudyError> {
-    crate::yaml_error::parse(text).map_err(|e| StudyError::yaml(file, e))
+    Ok(crate::yaml_error::parse(text).map_err(|e| InputError::yaml(file, e))?)
 }
 
 fn to_text(value: &Value, file: &str) -> Result<String, StudyError> {

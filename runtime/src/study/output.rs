@@ -129,8 +129,13 @@ fn open_store(dir: &Path, meta: &StudyMeta, keep: u64) -> Result<Option<store::S
 pub fn read_meta(dir: &Path) -> Result<StudyMeta, StudyError> {
     let path = dir.join(STUDY);
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| StudyError::unreadable(&file, format!("cannot read: {e} (is this a study's output folder?)")))?;
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        StudyError::invalid(
+            &file,
+            "",
+            format!("cannot read: {e} (is this a study's output folder?)"),
+        )
+    })?;
     let meta: StudyMeta = serde_json::from_str(&text).map_err(|e| StudyError::invalid(&file, "", e.to_string()))?;
     if meta.runs > MAX_RUNS {
         return Err(StudyError::invalid(

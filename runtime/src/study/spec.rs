@@ -54,6 +54,7 @@ use super::StudyError;
 use super::document::{DocPath, ScenarioDocument};
 use super::retain::{METRICS, RetainSection, RunsPolicy};
 use super::sampling::{SampledParameters, fnv1a};
+use crate::input_error::{Check, InputError};
 use crate::sim::Watchdog;
 
 /// How a draw changes its scenario field.
@@ -169,8 +170,7 @@ impl Study {
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, StudyError> {
         let path = path.as_ref();
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| StudyError::unreadable(&file, format!("cannot read the file: {e}")))?;
+        let text = std::fs::read_to_string(path).map_err(|e| InputError::io(&file, e))?;
         Self::from_text(&text, &file, path.parent().unwrap_or(Path::new(".")))
     }
 
@@ -184,16 +184,17 @@ impl Study {
                 "the scenario has no `study:` section (what varies, and how)",
             ));
         };
-        let raw: Doc = crate::yaml_error::parse(text).map_err(|e| StudyError::yaml(file, e))?;
+        let raw: Doc = crate::yaml_error::parse(text).map_err(|e| InputError::yaml(file, e))?;
         let raw = raw
             .study
             .ok_or_else(|| StudyError::invalid(file, "study", "must be a mapping with `parameters`"))?;
         let check = Check { file };
+        let reader = Reader { check };
         let parameters = raw
             .parameters
             .0
             .into_iter()
-            .map(|(name, p)| check.parameter(name, p))
+            .map(|(name, p)| reader.parameter(name, p))
             .collect::<Result<Vec<_>, _>>()?;
         let seed_path = raw
             .seed_path
@@ -202,14 +203,17 @@ impl Study {
         let watchdog = match raw.limits {
             None => Watchdog::default(),
             Some(l) => Watchdog {
-                wall_s: l.wall_s.map(|w| check.positive("study.limits.wall_s", w)).transpose()?,
+                wall_s: l
+                    .wall_s
+                    .map(|w| reader.positive_number("study.limits.wall_s", w))
+                    .transpose()?,
                 steps: match l.steps {
-                    Some(0) => return Err(check.err("study.limits.steps", "must be >= 1")),
+                    Some(0) => return Err(check.err("study.limits.steps", "must be >= 1").into()),
                     s => s,
                 },
             },
         };
-        let retain = raw.retain.map(|r| check.retain(r)).transpose()?;
+        let retain = raw.retain.map(|r| reader.retain(r)).transpose()?;
         // The robot file's bytes too: a study resumed or merged after the
         // robot changed is another study. (Unreadable: the scenario check
         // below says so.)
@@ -458,56 +462,57 @@ struct RawCone {
     max_angle_deg: f64,
 }
 
-/// Validation, with the study file's name for the errors.
-struct Check<'a> {
-    file: &'a str,
+/// Validation of the `study:` section, with the study file's name for the
+/// errors.
+struct Reader<'a> {
+    check: Check<'a>,
 }
 
-impl Check<'_> {
+impl Reader<'_> {
     /// `study.retain.runs`.
-    fn runs(&self, v: serde_yaml::Value) -> Result<RunsPolicy, StudyError> {
+    fn runs(&self, v: serde_yaml::Value) -> Result<RunsPolicy, InputError> {
         let field = "study.retain.runs";
         let expected = "must be all, failed, {worst: {n, by}} or {sample: n}";
         match v.as_str() {
             Some("all") => return Ok(RunsPolicy::All),
             Some("failed") => return Ok(RunsPolicy::Failed),
-            Some(other) => return Err(self.err(field, format!("'{other}': {expected}"))),
+            Some(other) => return Err(self.check.err(field, format!("'{other}': {expected}"))),
             None => {}
         }
-        let map: RawRunsMap = serde_yaml::from_value(v).map_err(|e| self.err(field, e.to_string()))?;
+        let map: RawRunsMap = serde_yaml::from_value(v).map_err(|e| self.check.err(field, e.to_string()))?;
         match (map.worst, map.sample) {
-            (Some(RawWorst { n: 0, .. }), None) => Err(self.err("study.retain.runs.worst.n", "must be >= 1")),
+            (Some(RawWorst { n: 0, .. }), None) => Err(self.check.err("study.retain.runs.worst.n", "must be >= 1")),
             (Some(RawWorst { n, by }), None) if METRICS.contains(&by.as_str()) => Ok(RunsPolicy::Worst { n, by }),
-            (Some(RawWorst { by, .. }), None) => Err(self.err(
+            (Some(RawWorst { by, .. }), None) => Err(self.check.err(
                 "study.retain.runs.worst.by",
                 format!("'{by}' is not a metric; one of {}", METRICS.join(", ")),
             )),
-            (None, Some(0)) => Err(self.err("study.retain.runs.sample", "must be >= 1")),
+            (None, Some(0)) => Err(self.check.err("study.retain.runs.sample", "must be >= 1")),
             (None, Some(n)) => Ok(RunsPolicy::Sample(n)),
-            _ => Err(self.err(field, expected)),
+            _ => Err(self.check.err(field, expected)),
         }
     }
 
-    fn retain(&self, r: RawRetain) -> Result<RetainSection, StudyError> {
+    fn retain(&self, r: RawRetain) -> Result<RetainSection, InputError> {
         let field = "study.retain.signals";
         if r.signals.is_empty() {
-            return Err(self.err(field, "must name at least one signal"));
+            return Err(self.check.err(field, "must name at least one signal"));
         }
         for (i, s) in r.signals.iter().enumerate() {
             if s == "t" || s == "run" {
-                return Err(self.err(
+                return Err(self.check.err(
                     field,
                     format!("'{s}' is always a column of the file; name signals only"),
                 ));
             }
             if r.signals[..i].contains(s) {
-                return Err(self.err(field, format!("'{s}' is given twice")));
+                return Err(self.check.err(field, format!("'{s}' is given twice")));
             }
         }
         let every_s = match (r.every_s, r.rate_hz) {
-            (Some(_), Some(_)) => return Err(self.err("study.retain", "give `every_s` or `rate_hz`, not both")),
-            (Some(e), None) => Some(self.positive("study.retain.every_s", e)?),
-            (None, Some(hz)) => Some(1.0 / self.positive("study.retain.rate_hz", hz)?),
+            (Some(_), Some(_)) => return Err(self.check.err("study.retain", "give `every_s` or `rate_hz`, not both")),
+            (Some(e), None) => Some(self.positive_number("study.retain.every_s", e)?),
+            (None, Some(hz)) => Some(1.0 / self.positive_number("study.retain.rate_hz", hz)?),
             (None, None) => None,
         };
         let runs = match r.runs {
@@ -521,21 +526,18 @@ impl Check<'_> {
         })
     }
 
-    fn positive(&self, field: &str, x: f64) -> Result<f64, StudyError> {
+    /// `x`, if finite and > 0 (the study's wording).
+    fn positive_number(&self, field: &str, x: f64) -> Result<f64, InputError> {
         if x > 0.0 && x.is_finite() {
             Ok(x)
         } else {
-            Err(self.err(field, format!("must be a positive number, got {x:?}")))
+            Err(self.check.err(field, format!("must be a positive number, got {x:?}")))
         }
     }
 
-    fn err(&self, field: impl Into<String>, message: impl Into<String>) -> StudyError {
-        StudyError::invalid(self.file, field, message)
-    }
-
-    fn parameter(&self, name: String, raw: RawParameter) -> Result<Parameter, StudyError> {
+    fn parameter(&self, name: String, raw: RawParameter) -> Result<Parameter, InputError> {
         let field = format!("study.parameters.{name}");
-        let path = DocPath::parse(&name).map_err(|e| self.err(&field, e))?;
+        let path = DocPath::parse(&name).map_err(|e| self.check.err(&field, e))?;
         let raw = raw.0;
         let given: Vec<&str> = [
             ("fixed", raw.fixed.is_some()),
@@ -549,7 +551,7 @@ impl Check<'_> {
         .filter_map(|(k, there)| there.then_some(k))
         .collect();
         if given.len() != 1 {
-            return Err(self.err(
+            return Err(self.check.err(
                 &field,
                 format!(
                     "needs exactly one distribution (fixed, uniform, log_uniform, normal, choice, cone), got {}",
@@ -563,24 +565,24 @@ impl Check<'_> {
         }
         let at = |k: &str| format!("{field}.{k}");
         let distribution = if let Some(x) = raw.fixed {
-            Distribution::Fixed(self.finite(&at("fixed"), x)?)
+            Distribution::Fixed(self.check.finite(&at("fixed"), x)?)
         } else if let Some(r) = raw.uniform {
             let (min, max) = self.range(&at("uniform"), r)?;
             Distribution::Uniform { min, max }
         } else if let Some(r) = raw.log_uniform {
             let (min, max) = self.range(&at("log_uniform"), r)?;
             if min <= 0.0 {
-                return Err(self.err(at("log_uniform.min"), format!("must be > 0, got {min}")));
+                return Err(self.check.err(at("log_uniform.min"), format!("must be > 0, got {min}")));
             }
             Distribution::LogUniform { min, max }
         } else if let Some(n) = raw.normal {
             self.normal(&at("normal"), n)?
         } else if let Some(values) = raw.choice {
             if values.is_empty() {
-                return Err(self.err(at("choice"), "must list at least one value"));
+                return Err(self.check.err(at("choice"), "must list at least one value"));
             }
             for (i, x) in values.iter().enumerate() {
-                self.finite(&format!("{}[{i}]", at("choice")), *x)?;
+                self.check.finite(&format!("{}[{i}]", at("choice")), *x)?;
             }
             Distribution::Choice(values)
         } else if let Some(c) = raw.cone {
@@ -590,7 +592,9 @@ impl Check<'_> {
         };
         let apply = raw.apply.unwrap_or(Apply::Set);
         if matches!(distribution, Distribution::Cone { .. }) && apply != Apply::Set {
-            return Err(self.err(at("apply"), "a cone gives a direction: it can only be `set`"));
+            return Err(self
+                .check
+                .err(at("apply"), "a cone gives a direction: it can only be `set`"));
         }
         Ok(Parameter {
             name,
@@ -600,50 +604,54 @@ impl Check<'_> {
         })
     }
 
-    fn finite(&self, field: &str, x: f64) -> Result<f64, StudyError> {
-        if x.is_finite() {
-            Ok(x)
-        } else {
-            Err(self.err(field, format!("must be finite, got {x}")))
-        }
-    }
-
-    fn range(&self, field: &str, r: RawRange) -> Result<(f64, f64), StudyError> {
-        let min = self.finite(&format!("{field}.min"), r.min)?;
-        let max = self.finite(&format!("{field}.max"), r.max)?;
+    fn range(&self, field: &str, r: RawRange) -> Result<(f64, f64), InputError> {
+        let min = self.check.finite(&format!("{field}.min"), r.min)?;
+        let max = self.check.finite(&format!("{field}.max"), r.max)?;
         if min < max && (max - min).is_finite() {
             Ok((min, max))
         } else if min < max {
-            Err(self.err(field, format!("the span max - min of [{min:?}, {max:?}] overflows")))
+            Err(self
+                .check
+                .err(field, format!("the span max - min of [{min:?}, {max:?}] overflows")))
         } else {
-            Err(self.err(
+            Err(self.check.err(
                 field,
                 format!("needs min < max, got min {min}, max {max} (use `fixed` for a constant)"),
             ))
         }
     }
 
-    fn normal(&self, field: &str, n: RawNormal) -> Result<Distribution, StudyError> {
-        let mean = self.finite(&format!("{field}.mean"), n.mean)?;
-        let std = self.finite(&format!("{field}.std"), n.std)?;
+    fn normal(&self, field: &str, n: RawNormal) -> Result<Distribution, InputError> {
+        let mean = self.check.finite(&format!("{field}.mean"), n.mean)?;
+        let std = self.check.finite(&format!("{field}.std"), n.std)?;
         if std <= 0.0 {
-            return Err(self.err(format!("{field}.std"), format!("must be > 0, got {std}")));
+            return Err(self
+                .check
+                .err(format!("{field}.std"), format!("must be > 0, got {std}")));
         }
         if !(mean.abs() + 40.0 * std).is_finite() {
-            return Err(self.err(
+            return Err(self.check.err(
                 format!("{field}.std"),
                 format!("{std:?} is so large that draws around the mean {mean:?} overflow"),
             ));
         }
-        let min = n.min.map(|x| self.finite(&format!("{field}.min"), x)).transpose()?;
-        let max = n.max.map(|x| self.finite(&format!("{field}.max"), x)).transpose()?;
+        let min = n
+            .min
+            .map(|x| self.check.finite(&format!("{field}.min"), x))
+            .transpose()?;
+        let max = n
+            .max
+            .map(|x| self.check.finite(&format!("{field}.max"), x))
+            .transpose()?;
         let (min, max) = (min.unwrap_or(f64::NEG_INFINITY), max.unwrap_or(f64::INFINITY));
         if min >= max {
-            return Err(self.err(field, format!("needs min < max, got min {min}, max {max}")));
+            return Err(self
+                .check
+                .err(field, format!("needs min < max, got min {min}, max {max}")));
         }
         let mass = normal_cdf((max - mean) / std) - normal_cdf((min - mean) / std);
         if mass < 1e-3 {
-            return Err(self.err(
+            return Err(self.check.err(
                 field,
                 format!("only {mass:.1e} of the normal's probability lies in [{min}, {max}]: widen the bounds or move the mean"),
             ));
@@ -651,15 +659,17 @@ impl Check<'_> {
         Ok(Distribution::Normal { mean, std, min, max })
     }
 
-    fn cone(&self, field: &str, c: RawCone) -> Result<Distribution, StudyError> {
+    fn cone(&self, field: &str, c: RawCone) -> Result<Distribution, InputError> {
         let axis = Vector3::from(c.axis);
         let norm = axis.norm();
         if !norm.is_finite() || norm == 0.0 {
-            return Err(self.err(format!("{field}.axis"), "must be a finite non-zero vector"));
+            return Err(self
+                .check
+                .err(format!("{field}.axis"), "must be a finite non-zero vector"));
         }
-        let angle = self.finite(&format!("{field}.max_angle_deg"), c.max_angle_deg)?;
+        let angle = self.check.finite(&format!("{field}.max_angle_deg"), c.max_angle_deg)?;
         if !(0.0..=180.0).contains(&angle) {
-            return Err(self.err(
+            return Err(self.check.err(
                 format!("{field}.max_angle_deg"),
                 format!("must be in [0, 180], got {angle}"),
             ));
@@ -793,7 +803,7 @@ mod tests {
     #[test]
     fn yaml_errors_point_into_the_study_section() {
         let e = study("  parameters:\n    mass: {uniform: {min: 1, maks: 2}}\n").unwrap_err();
-        let StudyError::Yaml { line, message, .. } = &e else {
+        let StudyError::Input(InputError::Yaml { line, message, .. }) = &e else {
             panic!("{e}")
         };
         assert_eq!(*line, Some(9));

@@ -8,13 +8,13 @@
 //! line and column.
 
 mod angle;
-mod error;
 mod parse;
 pub mod urdf;
 mod validate;
 
 pub use angle::Angle;
-pub use error::DescriptionError;
+/// Why a robot description could not be read: the input error of every reader.
+pub type DescriptionError = crate::input_error::InputError;
 
 /// A validated robot description.
 #[derive(Debug, Clone, PartialEq)]

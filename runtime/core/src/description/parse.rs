@@ -28,10 +28,7 @@ impl RobotDescription {
                 });
         }
         let file = path.as_ref().display().to_string();
-        let text = std::fs::read_to_string(path.as_ref()).map_err(|source| DescriptionError::Io {
-            file: file.clone(),
-            source,
-        })?;
+        let text = std::fs::read_to_string(path.as_ref()).map_err(|source| DescriptionError::io(&file, source))?;
         Self::from_yaml(&text, &file)
     }
 
