@@ -10,7 +10,7 @@ pub mod sim;
 pub mod study;
 
 use spacearm_core::yaml_error;
-pub use spacearm_core::{description, dynamics, input_error, model, nalgebra, scalar, spatial, trig};
+pub use spacearm_core::{description, dynamics, input_error, model, nalgebra, number_or_list, scalar, spatial, trig};
 
 pub use spacearm_core::{
     DescriptionError, Dynamics, ForwardDynamics, GenericDynamics, Model, RobotDescription, Scalar, TipJacobian,

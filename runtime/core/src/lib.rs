@@ -8,6 +8,7 @@ pub mod description;
 pub mod dynamics;
 pub mod input_error;
 pub mod model;
+pub mod number_or_list;
 pub mod scalar;
 pub mod spatial;
 pub mod trig;

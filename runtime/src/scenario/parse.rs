@@ -19,6 +19,7 @@ use crate::control::base::BaseControlParams;
 use crate::control::{ArmImpedance, ImpedanceConfig, SingularityAction, SingularityPolicy, Task};
 use crate::description::RobotDescription;
 use crate::input_error::Check;
+use crate::number_or_list::NumberOrList;
 use crate::sim::{Load, LoadFrame, LoadKind};
 
 #[derive(Deserialize)]
@@ -90,9 +91,9 @@ struct RawController {
 #[serde(deny_unknown_fields)]
 struct RawImpedance {
     rate: RawRate,
-    mass: Numbers,
-    damping: Numbers,
-    stiffness: Numbers,
+    mass: NumberOrList,
+    damping: NumberOrList,
+    stiffness: NumberOrList,
     #[serde(default)]
     translation_only: bool,
     #[serde(default)]
@@ -106,9 +107,9 @@ struct RawImpedance {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawArmImpedance {
-    mass: Option<Numbers>,
-    damping: Option<Numbers>,
-    stiffness: Option<Numbers>,
+    mass: Option<NumberOrList>,
+    damping: Option<NumberOrList>,
+    stiffness: Option<NumberOrList>,
     translation_only: Option<bool>,
 }
 
@@ -172,9 +173,9 @@ struct RawBaseLoad {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawJointTorques {
-    amplitude: Numbers,
-    frequency: Numbers,
-    phase: Option<Numbers>,
+    amplitude: NumberOrList,
+    frequency: NumberOrList,
+    phase: Option<NumberOrList>,
     #[serde(default)]
     from: f64,
     until: Option<f64>,
@@ -197,60 +198,17 @@ fn one() -> usize {
     1
 }
 
-/// A number or a list of numbers.
-enum Numbers {
-    Scalar(f64),
-    List(Vec<f64>),
-}
-
-impl<'de> Deserialize<'de> for Numbers {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = Numbers;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a number or a list of numbers")
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Numbers, E> {
-                Ok(Numbers::Scalar(v))
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Numbers, E> {
-                Ok(Numbers::Scalar(v as f64))
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Numbers, E> {
-                Ok(Numbers::Scalar(v as f64))
-            }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Numbers, A::Error> {
-                let mut out = Vec::new();
-                while let Some(x) = seq.next_element::<f64>()? {
-                    out.push(x);
-                }
-                Ok(Numbers::List(out))
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
-
-/// The values of a gain: one number stands for all six.
-fn gains_of(v: &Numbers) -> &[f64] {
-    match v {
-        Numbers::Scalar(x) => std::slice::from_ref(x),
-        Numbers::List(v) => v,
-    }
-}
-
 /// An arm's own gain if it has one, else the shared one; with its field name.
 fn choose_gain<'n>(
     field: &str,
     arm: &str,
     what: &str,
-    shared: &'n Numbers,
-    own: Option<&'n Numbers>,
+    shared: &'n NumberOrList,
+    own: Option<&'n NumberOrList>,
 ) -> (String, &'n [f64]) {
     match own {
-        Some(v) => (format!("{field}.arms.{arm}.{what}"), gains_of(v)),
-        None => (format!("{field}.{what}"), gains_of(shared)),
+        Some(v) => (format!("{field}.arms.{arm}.{what}"), v.as_slice()),
+        None => (format!("{field}.{what}"), shared.as_slice()),
     }
 }
 
@@ -630,8 +588,8 @@ impl Reader<'_> {
         }
         arms.iter()
             .map(|a| {
-                let gains = |what: &str, v: &Option<Numbers>, mass: bool, fill: f64, own: [f64; 6]| match v {
-                    Some(v) => self.gains(&format!("{field}.{what}"), gains_of(v), a.task, mass, fill),
+                let gains = |what: &str, v: &Option<NumberOrList>, mass: bool, fill: f64, own: [f64; 6]| match v {
+                    Some(v) => self.gains(&format!("{field}.{what}"), v.as_slice(), a.task, mass, fill),
                     None => Ok(own),
                 };
                 Ok(ArmImpedance {
@@ -765,17 +723,18 @@ impl Reader<'_> {
             }
             (None, None, Some(j)) => {
                 let f = format!("loads[{i}].joint_torques");
-                let per_joint = |what: &str, v: Numbers, nonneg: bool| -> Result<Vec<f64>, ScenarioError> {
+                let per_joint = |what: &str, v: NumberOrList, nonneg: bool| -> Result<Vec<f64>, ScenarioError> {
                     let field = format!("{f}.{what}");
                     let values = match v {
-                        Numbers::Scalar(x) => vec![x; n],
-                        Numbers::List(v) if v.len() == n => v,
-                        Numbers::List(v) => {
+                        NumberOrList::Number(x) => vec![x; n],
+                        NumberOrList::List(v) if v.len() == n => v,
+                        NumberOrList::List(v) => {
                             return Err(self.check.err(
                                 field,
                                 format!("robot {} has {n} joints, got {} values", robot.name, v.len()),
                             ));
                         }
+                        NumberOrList::Map(never) => match never {},
                     };
                     for (k, x) in values.iter().enumerate() {
                         if !x.is_finite() || (nonneg && *x < 0.0) {
@@ -790,7 +749,7 @@ impl Reader<'_> {
                 let kind = LoadKind::JointSine {
                     amplitude: per_joint("amplitude", j.amplitude, false)?,
                     frequency: per_joint("frequency", j.frequency, true)?,
-                    phase: per_joint("phase", j.phase.unwrap_or(Numbers::Scalar(0.0)), false)?,
+                    phase: per_joint("phase", j.phase.unwrap_or(NumberOrList::Number(0.0)), false)?,
                 };
                 let (from, until) = self.window(&f, j.from, j.until)?;
                 (kind, from, until)

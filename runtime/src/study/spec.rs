@@ -48,13 +48,14 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 use serde::Deserialize;
-use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::de::{self, Deserializer, MapAccess, Visitor};
 
 use super::StudyError;
 use super::document::{DocPath, ScenarioDocument};
 use super::retain::{METRICS, RetainSection, RunsPolicy};
 use super::sampling::{SampledParameters, fnv1a};
 use crate::input_error::{Check, InputError};
+use crate::number_or_list::{MapForm, NumberOrList, deserialize_number_or_list};
 use crate::sim::Watchdog;
 
 /// How a draw changes its scenario field.
@@ -395,39 +396,24 @@ struct RawParameterMap {
 
 impl<'de> Deserialize<'de> for RawParameter {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = RawParameter;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a number (fixed), a list of numbers (one of them) or a distribution mapping")
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<RawParameter, E> {
-                Ok(RawParameter(RawParameterMap {
-                    fixed: Some(v),
-                    ..Default::default()
-                }))
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<RawParameter, E> {
-                self.visit_f64(v as f64)
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<RawParameter, E> {
-                self.visit_f64(v as f64)
-            }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<RawParameter, A::Error> {
-                let mut values = Vec::new();
-                while let Some(x) = seq.next_element::<f64>()? {
-                    values.push(x);
-                }
-                Ok(RawParameter(RawParameterMap {
-                    choice: Some(values),
-                    ..Default::default()
-                }))
-            }
-            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<RawParameter, A::Error> {
-                RawParameterMap::deserialize(de::value::MapAccessDeserializer::new(map)).map(RawParameter)
-            }
-        }
-        d.deserialize_any(V)
+        let expecting = "a number (fixed), a list of numbers (one of them) or a distribution mapping";
+        Ok(RawParameter(match deserialize_number_or_list(d, expecting, None)? {
+            NumberOrList::Number(x) => RawParameterMap {
+                fixed: Some(x),
+                ..Default::default()
+            },
+            NumberOrList::List(values) => RawParameterMap {
+                choice: Some(values),
+                ..Default::default()
+            },
+            NumberOrList::Map(map) => map,
+        }))
+    }
+}
+
+impl MapForm for RawParameterMap {
+    fn from_map<'de, A: MapAccess<'de>>(map: A, _: &dyn de::Expected) -> Result<Self, A::Error> {
+        Self::deserialize(de::value::MapAccessDeserializer::new(map))
     }
 }
 

@@ -70,12 +70,12 @@ pub mod modulator;
 pub mod pid;
 pub mod thrusters;
 
-use std::fmt;
-
 use nalgebra::{DMatrix, Matrix3, UnitQuaternion, Vector3};
-use serde::de::{self, Deserializer, SeqAccess, Visitor};
+use serde::de::Deserializer;
 use serde::ser::{SerializeTuple, Serializer};
 use serde::{Deserialize, Serialize};
+
+use crate::number_or_list::{NumberOrList, deserialize_number_or_list};
 
 pub use modulator::{Modulator, ModulatorParams, duty_cycle, static_characteristic};
 pub use pid::{ChannelDesign, Pid, PidGains};
@@ -108,33 +108,13 @@ pub struct PerAxis(pub [f64; 3]);
 
 impl<'de> Deserialize<'de> for PerAxis {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = PerAxis;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a number or a list of 3 numbers (x, y, z)")
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<PerAxis, E> {
-                Ok(PerAxis([v; 3]))
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<PerAxis, E> {
-                Ok(PerAxis([v as f64; 3]))
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<PerAxis, E> {
-                Ok(PerAxis([v as f64; 3]))
-            }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<PerAxis, A::Error> {
-                let mut out = [0.0; 3];
-                for (i, slot) in out.iter_mut().enumerate() {
-                    *slot = seq.next_element()?.ok_or_else(|| de::Error::invalid_length(i, &self))?;
-                }
-                if seq.next_element::<f64>()?.is_some() {
-                    return Err(de::Error::invalid_length(4, &self));
-                }
-                Ok(PerAxis(out))
-            }
-        }
-        d.deserialize_any(V)
+        let v: NumberOrList = deserialize_number_or_list(d, "a number or a list of 3 numbers (x, y, z)", Some(3))?;
+        Ok(PerAxis(match v {
+            NumberOrList::Number(x) => [x; 3],
+            // Exactly three: the length is checked as they are read.
+            NumberOrList::List(v) => [v[0], v[1], v[2]],
+            NumberOrList::Map(never) => match never {},
+        }))
     }
 }
 
