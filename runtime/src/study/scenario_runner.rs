@@ -59,9 +59,7 @@ impl<'a> ScenarioRunner<'a> {
     /// parameters, parse and that the backend takes the robot.
     pub fn new(study: &'a Study, dynamics: Box<DynamicsFactory>) -> Result<Self, StudyError> {
         let doc = &study.document;
-        let scenario = doc
-            .parse_scenario(&doc.text)
-            .map_err(|e| StudyError::Other(e.to_string()))?;
+        let scenario = doc.parse_scenario(&doc.text)?;
         dynamics(&scenario.robot).map_err(|e| StudyError::Other(format!("{}: {e}", doc.file)))?;
         let runner = ScenarioRunner {
             study,
