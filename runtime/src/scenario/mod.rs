@@ -37,11 +37,14 @@
 //! rates so that every tip starts at rest in inertial space
 //! (Jm qdot = -Jb [v0; w0] per arm, minimum-norm for redundant arms).
 
+mod capture_run;
 mod parse;
 
 use std::path::PathBuf;
 
 use nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3, Vector6};
+
+pub use capture_run::CaptureRun;
 
 /// Why a scenario could not be read: the input error of every reader (one
 /// line naming the file, the field and, where the YAML parser gives it, the
@@ -54,12 +57,13 @@ pub const MAX_STEPS: usize = 1_000_000_000;
 use crate::capture::{CaptureSpec, CaptureWorld};
 use crate::control::analytic::{ComponentResponse, SecondOrder};
 use crate::control::base::{BaseControlParams, BaseController, BaseReference, RigidBodyPlant};
-use crate::control::{ArmImpedance, ImpedanceConfig, ImpedanceController, JointController, Snapshot, Task};
+use crate::control::{ArmImpedance, ImpedanceConfig, ImpedanceController, JointController, Task};
 use crate::description::RobotDescription;
 use crate::dynamics::Dynamics;
 use crate::sim::{
     ControlRate, Environment, InitialConditions, Load, LoadKind, ScheduledLoads, SimError, Simulation, Timing,
 };
+use crate::snapshot::Snapshot;
 
 /// A validated scenario.
 #[derive(Debug, Clone, PartialEq)]
