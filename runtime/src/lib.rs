@@ -11,7 +11,7 @@ pub mod snapshot;
 pub mod study;
 
 use spacearm_core::yaml_error;
-pub use spacearm_core::{description, dynamics, model, nalgebra, scalar, spatial, trig};
+pub use spacearm_core::{description, dynamics, input_error, model, nalgebra, number_or_list, scalar, spatial, trig};
 
 pub use spacearm_core::{
     DescriptionError, Dynamics, ForwardDynamics, GenericDynamics, Model, RobotDescription, Scalar, TipJacobian,
