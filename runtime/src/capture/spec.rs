@@ -9,8 +9,7 @@ use serde::Deserialize;
 use super::grasp::{Contact, Envelope};
 use super::sensor::SensorSpec;
 use crate::description::RobotDescription;
-use crate::input_error::Check;
-use crate::scenario::ScenarioError;
+use crate::input_error::{Check, InputError};
 
 /// The target as the scenario gives it.
 #[derive(Debug, Clone, PartialEq)]
@@ -172,7 +171,7 @@ struct Reader<'a> {
 }
 
 impl Reader<'_> {
-    fn inertia(&self, raw: &RawInertia) -> Result<Matrix3<f64>, ScenarioError> {
+    fn inertia(&self, raw: &RawInertia) -> Result<Matrix3<f64>, InputError> {
         let i = Matrix3::new(
             raw.ixx, raw.ixy, raw.ixz, raw.ixy, raw.iyy, raw.iyz, raw.ixz, raw.iyz, raw.izz,
         );
@@ -193,7 +192,7 @@ impl Reader<'_> {
         }
     }
 
-    fn attitude(&self, q: Option<[f64; 4]>) -> Result<UnitQuaternion<f64>, ScenarioError> {
+    fn attitude(&self, q: Option<[f64; 4]>) -> Result<UnitQuaternion<f64>, InputError> {
         let [w, x, y, z] = q.unwrap_or([1.0, 0.0, 0.0, 0.0]);
         let norm = (w * w + x * x + y * y + z * z).sqrt();
         if norm.is_finite() && (norm - 1.0).abs() <= 1e-6 {
@@ -210,7 +209,7 @@ impl Reader<'_> {
         &self,
         raw: BTreeMap<String, RawHandle>,
         robot: &RobotDescription,
-    ) -> Result<Vec<HandleOffset>, ScenarioError> {
+    ) -> Result<Vec<HandleOffset>, InputError> {
         let mut out = vec![HandleOffset::default(); robot.arms.len()];
         for (name, h) in raw {
             let field = format!("target.handles.{name}");
@@ -232,7 +231,7 @@ impl Reader<'_> {
         Ok(out)
     }
 
-    fn target(&self, raw: RawTarget, robot: &RobotDescription) -> Result<TargetSpec, ScenarioError> {
+    fn target(&self, raw: RawTarget, robot: &RobotDescription) -> Result<TargetSpec, InputError> {
         let axis = self.check.finite_vector("target.spin_axis", raw.spin_axis)?;
         if axis.norm() < 1e-9 {
             return Err(self.check.err("target.spin_axis", "must not be the zero vector"));
@@ -251,7 +250,7 @@ impl Reader<'_> {
         })
     }
 
-    fn grasp(&self, raw: RawGrasp) -> Result<GraspSpec, ScenarioError> {
+    fn grasp(&self, raw: RawGrasp) -> Result<GraspSpec, InputError> {
         let e = &raw.envelope;
         Ok(GraspSpec {
             contact: Contact {
@@ -280,7 +279,7 @@ impl Reader<'_> {
         })
     }
 
-    fn sensors(&self, raw: Option<RawSensors>) -> Result<SensorSpec, ScenarioError> {
+    fn sensors(&self, raw: Option<RawSensors>) -> Result<SensorSpec, InputError> {
         let Some(raw) = raw else {
             return Ok(SensorSpec::default());
         };
@@ -305,7 +304,7 @@ pub(crate) fn capture_spec(
     grasp: Option<RawGrasp>,
     sensors: Option<RawSensors>,
     robot: &RobotDescription,
-) -> Result<Option<CaptureSpec>, ScenarioError> {
+) -> Result<Option<CaptureSpec>, InputError> {
     let check = Check { file };
     let reader = Reader { check };
     match (target, grasp) {
