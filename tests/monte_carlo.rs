@@ -6,13 +6,9 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 
 use common::spacearm_in as spacearm;
 use spacearm::runtime::study::stats::{Z95, percentile, wilson};
-
-const BIN: &str = env!("CARGO_BIN_EXE_spacearm");
 
 /// A study of the static-load test: load, stiffness and base velocity
 /// vary, and half the runs stop at once on a singularity threshold above
@@ -248,26 +244,8 @@ fn a_killed_study_resumes_without_losing_or_repeating_a_row() {
         "--out",
         "killed",
     ];
-    let mut child = Command::new(BIN)
-        .args(args)
-        .current_dir(dir)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
     let csv = dir.join("killed/runs.csv");
-    let start = Instant::now();
-    let lines = || std::fs::read_to_string(&csv).map_or(0, |t| t.lines().count());
-    while lines() < 11 {
-        assert!(start.elapsed() < Duration::from_secs(60), "no rows after a minute");
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the study ended before it could be killed"
-        );
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
+    common::kill_study_at(&args, dir, &csv, 11);
     let before = runs_of(&csv);
     assert!(
         before.len() >= 10 && before.len() < 150,

@@ -6,12 +6,10 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::Output;
 use std::time::{Duration, Instant};
 
 use common::{spacearm_in as spacearm, workspace};
-
-const BIN: &str = env!("CARGO_BIN_EXE_spacearm");
 
 fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
@@ -129,13 +127,7 @@ fn a_second_writer_of_a_study_folder_is_refused_while_the_first_runs() {
         "--out",
         "o",
     ];
-    let mut first = Command::new(BIN)
-        .args(args)
-        .current_dir(dir)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut first = common::spawn_in(&args, dir);
     let start = Instant::now();
     while !dir.join("o/study.json").exists() {
         assert!(

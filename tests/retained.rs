@@ -7,13 +7,9 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 
 use common::spacearm_in as spacearm;
 use spacearm::runtime::study::retain::{file, norm3};
-
-const BIN: &str = env!("CARGO_BIN_EXE_spacearm");
 
 fn scenario(name: &str) -> String {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name);
@@ -248,27 +244,12 @@ fn a_killed_study_resumes_to_the_same_retained_file() {
         "--out",
         "killed",
     ];
-    let mut child = Command::new(BIN)
-        .args(args)
-        .current_dir(dir)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
     let csv = dir.join("killed/runs.csv");
-    let start = Instant::now();
-    let lines = || std::fs::read_to_string(&csv).map_or(0, |t| t.lines().count());
-    while lines() < 11 {
-        assert!(start.elapsed() < Duration::from_secs(60), "no rows after a minute");
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the study ended before it could be killed"
-        );
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
-    assert!(lines() < 151, "killed before the end");
+    common::kill_study_at(&args, dir, &csv, 11);
+    assert!(
+        std::fs::read_to_string(&csv).unwrap().lines().count() < 151,
+        "killed before the end"
+    );
     assert!(!dir.join("killed/retained.parquet").exists());
     // A record cut by the kill, after the last complete one.
     let store = dir.join("killed/retained.store");
