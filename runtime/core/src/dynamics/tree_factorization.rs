@@ -137,11 +137,10 @@ impl TreeFactorization {
 
     /// Whether the last factorisation had only positive, finite pivots.
     pub fn is_positive_definite(&self) -> bool {
-        let nv = self.nv();
-        (0..nv).all(|i| {
-            let inv = self.h[i + i * nv];
-            inv > 0.0 && inv.is_finite()
-        })
+        self.h
+            .iter()
+            .step_by(self.nv() + 1)
+            .all(|inv| *inv > 0.0 && inv.is_finite())
     }
 
     /// Solves M x = b in place (`x` holds b on entry), with the last factors.
