@@ -25,6 +25,7 @@
 //! [`Study::scenario_text`]: the scenario text of that run, for the
 //! scenario parser.
 
+pub mod append;
 pub mod document;
 mod error;
 pub mod execute;

@@ -11,12 +11,10 @@
 //! a kill.
 
 use crate::yaml_error::shown;
-use std::fs::{File, OpenOptions};
-use std::io::Write;
 use std::path::Path;
-use std::sync::Mutex;
 
 use super::StudyError;
+use super::append::{AppendFile, replace};
 use super::outcome::RunOutcome;
 use super::sampling::SampledParameters;
 
@@ -232,46 +230,28 @@ pub fn write_sorted(path: &Path, columns: &Columns, rows: &mut [Row]) -> Result<
     for r in rows.iter() {
         text += &r.line();
     }
-    let tmp = path.with_extension("csv.tmp");
-    std::fs::write(&tmp, text).map_err(|e| StudyError::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| StudyError::io(path, e))
+    replace(path, "csv.tmp", text)
 }
 
 /// Appends rows as runs finish, one `write` per row, from any thread.
 #[derive(Debug)]
-pub struct RowWriter {
-    file: Mutex<File>,
-    path: std::path::PathBuf,
-}
+pub struct RowWriter(AppendFile);
 
 impl RowWriter {
     /// Opens `path` for appending after its first `keep` bytes (the rest, a
     /// cut line, is dropped); writes the header into an empty file.
     pub fn open(path: &Path, columns: &Columns, keep: u64) -> Result<Self, StudyError> {
-        let io = |e: std::io::Error| StudyError::io(path, e);
-        let mut file = OpenOptions::new().create(true).append(true).open(path).map_err(io)?;
-        file.set_len(keep).map_err(io)?;
-        if keep == 0 {
-            file.write_all(columns.header_line().as_bytes()).map_err(io)?;
-        }
-        Ok(RowWriter {
-            file: Mutex::new(file),
-            path: path.to_path_buf(),
-        })
+        AppendFile::open(path, columns.header_line().as_bytes(), keep).map(RowWriter)
     }
 
     /// Appends one row.
     pub fn write(&self, row: &Row) -> Result<(), StudyError> {
-        let mut file = self.file.lock().unwrap_or_else(|e| e.into_inner());
-        file.write_all(row.line().as_bytes())
-            .and_then(|()| file.flush())
-            .map_err(|e| StudyError::io(&self.path, e))
+        self.0.append(row.line().as_bytes())
     }
 
     /// Flushes the file to the disk.
     pub fn sync(&self) -> Result<(), StudyError> {
-        let file = self.file.lock().unwrap_or_else(|e| e.into_inner());
-        file.sync_data().map_err(|e| StudyError::io(&self.path, e))
+        self.0.sync()
     }
 }
 

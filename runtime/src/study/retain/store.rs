@@ -12,13 +12,11 @@
 //! the same as the first, and [`read`] keeps one.
 
 use std::collections::BTreeMap;
-use std::fs::{File, OpenOptions};
-use std::io::Write;
-use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::path::Path;
 
 use super::History;
 use crate::study::StudyError;
+use crate::study::append::{AppendFile, replace};
 use crate::study::sampling::fnv1a;
 
 const MAGIC: &[u8; 4] = b"RUN1";
@@ -152,16 +150,13 @@ pub fn write_all(path: &Path, signals: &[String], runs: &BTreeMap<usize, History
     for (run, h) in runs {
         bytes.extend(record(*run, h));
     }
-    let tmp = path.with_extension("store.tmp");
-    std::fs::write(&tmp, bytes).map_err(|e| StudyError::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| StudyError::io(path, e))
+    replace(path, "store.tmp", bytes)
 }
 
 /// Appends records as runs finish, one `write` per record, from any thread.
 #[derive(Debug)]
 pub struct StoreWriter {
-    file: Mutex<File>,
-    path: PathBuf,
+    file: AppendFile,
     signals: usize,
 }
 
@@ -169,15 +164,8 @@ impl StoreWriter {
     /// Opens `path` for appending after its first `keep` bytes (a cut
     /// record after them is dropped); writes the header into an empty file.
     pub fn open(path: &Path, signals: &[String], keep: u64) -> Result<Self, StudyError> {
-        let io = |e: std::io::Error| StudyError::io(path, e);
-        let mut file = OpenOptions::new().create(true).append(true).open(path).map_err(io)?;
-        file.set_len(keep).map_err(io)?;
-        if keep == 0 {
-            file.write_all(header(signals).as_bytes()).map_err(io)?;
-        }
         Ok(StoreWriter {
-            file: Mutex::new(file),
-            path: path.to_path_buf(),
+            file: AppendFile::open(path, header(signals).as_bytes(), keep)?,
             signals: signals.len(),
         })
     }
@@ -192,17 +180,12 @@ impl StoreWriter {
 
     /// Appends the history of `run`.
     pub fn write(&self, run: usize, history: &History) -> Result<(), StudyError> {
-        let bytes = record(run, history);
-        let mut file = self.file.lock().unwrap_or_else(|e| e.into_inner());
-        file.write_all(&bytes)
-            .and_then(|()| file.flush())
-            .map_err(|e| StudyError::io(&self.path, e))
+        self.file.append(&record(run, history))
     }
 
     /// Flushes the file to the disk.
     pub fn sync(&self) -> Result<(), StudyError> {
-        let file = self.file.lock().unwrap_or_else(|e| e.into_inner());
-        file.sync_data().map_err(|e| StudyError::io(&self.path, e))
+        self.file.sync()
     }
 }
 
