@@ -101,9 +101,11 @@ impl ForceSensors {
         if f == 0.0 && t == 0.0 {
             return;
         }
+        let std = |i: usize| if i < 3 { f } else { t };
         for hand in self.noise.iter_mut() {
-            for (i, x) in hand.iter_mut().enumerate() {
-                *x = if i < 3 { f } else { t } * standard_normal(&mut self.rng);
+            for i in (0..6).step_by(2) {
+                let (a, b) = standard_normal_pair(&mut self.rng);
+                (hand[i], hand[i + 1]) = (std(i) * a, std(i + 1) * b);
             }
         }
     }
@@ -127,10 +129,13 @@ fn unit(rng: &mut ChaCha8Rng) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
-/// A standard normal number (Box-Muller, cosine branch).
-fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
+/// Two independent standard normal numbers (Box-Muller: both branches of
+/// one logarithm and one sine-cosine).
+fn standard_normal_pair(rng: &mut ChaCha8Rng) -> (f64, f64) {
     let u1 = 1.0 - unit(rng);
-    (-2.0 * u1.ln()).sqrt() * (TAU * unit(rng)).cos()
+    let radius = (-2.0 * u1.ln()).sqrt();
+    let (s, c) = (TAU * unit(rng)).sin_cos();
+    (radius * c, radius * s)
 }
 
 #[cfg(test)]
@@ -147,12 +152,14 @@ mod tests {
         };
         let (mut a, mut b) = (ForceSensors::new(spec, 2), ForceSensors::new(spec, 2));
         let (mut sum, mut sum2, n) = ([0.0; 2], [0.0; 2], 20000);
+        let mut cross = 0.0;
         for _ in 0..n {
             a.sample(1e-3, &[[0.0; 6]; 2]);
             b.sample(1e-3, &[[0.0; 6]; 2]);
             let mut m = [[0.0; 6]; 2];
             a.read(&mut m);
             assert_eq!(a.noise, b.noise);
+            cross += m[1][0] * m[1][1];
             for (k, i) in [(0, 1), (1, 4)] {
                 sum[k] += m[1][i];
                 sum2[k] += m[1][i] * m[1][i];
@@ -166,6 +173,8 @@ mod tests {
                 "{mean} {s}"
             );
         }
+        // The two numbers of one Box-Muller pair are uncorrelated.
+        assert!((cross / n as f64).abs() < 4.0 * 0.25 / (n as f64).sqrt(), "{cross}");
     }
 
     /// The filter's step response is 1 - exp(-2 pi fc t) at the samples.

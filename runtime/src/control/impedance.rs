@@ -53,9 +53,9 @@
 use std::cell::{Cell, RefCell};
 use std::ops::Range;
 
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
+use nalgebra::{Matrix3, Vector3, Vector6};
 
-use super::linalg::{self, Lu};
+use super::linalg::{self, Cholesky6, Lu};
 use super::rotation::{left_jacobian, left_jacobian_inverse, left_jacobian_inverse_rate, rotation_vector};
 use super::singularity::SingularityMonitor;
 use super::{ControlError, ControlInput, JointController, TipReference};
@@ -170,24 +170,22 @@ impl TipDeviation {
     }
 }
 
-/// Preallocated matrices of one control evaluation.
+/// Columns of X solved and multiplied together (one vector register of f64).
+const BLOCK: usize = 4;
+
+/// Preallocated matrices of one control evaluation (row-major).
 #[derive(Debug, Clone)]
 struct Workspace {
-    /// Hb^-1.
-    hb_inv: Matrix6<f64>,
     /// Hb^-1 u.
-    hb_inv_u: Vector6<f64>,
-    /// X = Hb^-1 Hbm, 6 x n.
-    x: DMatrix<f64>,
-    /// Task rows of Jb (k x 6) and Jm (k x n, block structure).
-    jb: DMatrix<f64>,
-    jm: DMatrix<f64>,
-    /// Jh*, k x n.
-    jh: DMatrix<f64>,
+    hb_inv_u: [f64; 6],
+    /// X = Hb^-1 Hbm in blocks of [`BLOCK`] columns (zero beyond n).
+    x: Vec<[[f64; BLOCK]; 6]>,
+    /// Jh* = Jm - Jb X, k x n.
+    jh: Vec<f64>,
     /// b, then r; k.
-    r: DVector<f64>,
+    r: Vec<f64>,
     /// q'', n.
-    qdd: DVector<f64>,
+    qdd: Vec<f64>,
     /// Measured tip wrenches, base-frame components.
     fh_b: Vec<Vector6<f64>>,
     /// Their generalised force, sum over arms of J^T Fh_b; 6 + n.
@@ -197,7 +195,7 @@ struct Workspace {
     /// LU of a square Jh*.
     lu: Option<Lu>,
     /// Cholesky factor of Jh* Jh*^T (+ l^2 I), k x k.
-    y: DMatrix<f64>,
+    y: Vec<f64>,
     /// Scratch of max(k, n).
     tmp: Vec<f64>,
 }
@@ -263,19 +261,16 @@ impl ImpedanceController {
         let n = model.dof();
         let joints: Vec<_> = model.arms.iter().map(|a| a.joints.clone()).collect();
         let ws = Workspace {
-            hb_inv: Matrix6::zeros(),
-            hb_inv_u: Vector6::zeros(),
-            x: DMatrix::zeros(6, n),
-            jb: DMatrix::zeros(k, 6),
-            jm: DMatrix::zeros(k, n),
-            jh: DMatrix::zeros(k, n),
-            r: DVector::zeros(k),
-            qdd: DVector::zeros(n),
+            hb_inv_u: [0.0; 6],
+            x: vec![[[0.0; BLOCK]; 6]; n.div_ceil(BLOCK)],
+            jh: vec![0.0; k * n],
+            r: vec![0.0; k],
+            qdd: vec![0.0; n],
             fh_b: vec![Vector6::zeros(); model.arms.len()],
             jt_fh: vec![0.0; model.nv()],
             accel: vec![Vector6::zeros(); model.arms.len()],
             lu: (k == n).then(|| Lu::new(k)),
-            y: DMatrix::zeros(k, k),
+            y: vec![0.0; k * k],
             tmp: vec![0.0; k.max(n)],
         };
         Ok(ImpedanceController {
@@ -317,8 +312,8 @@ impl ImpedanceController {
         Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
     }
 
-    /// Steps 1-2: desired accelerations, b (into `ws.r`), the task rows of J
-    /// and the measured wrenches in base components.
+    /// Steps 1-2: desired accelerations, b (into `ws.r`) and the measured
+    /// wrenches in base components.
     fn task(&mut self, input: &ControlInput<'_>) {
         let s = input.snapshot;
         let rt = s.rotation.transpose();
@@ -332,48 +327,57 @@ impl ImpedanceController {
             let lin = rt * acc.fixed_rows::<3>(0) - w0.cross(&twist.fixed_rows::<3>(0));
             let ang = rt * acc.fixed_rows::<3>(3) - w0.cross(&twist.fixed_rows::<3>(3));
             let b = [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z];
-            let jac = &s.jacobians[a];
-            let cols = self.joints[a].clone();
             for (i, row) in self.rows[a].clone().enumerate() {
                 self.ws.r[row] = b[i] - s.tip_bias[a][i];
-                for c in 0..6 {
-                    self.ws.jb[(row, c)] = jac.base[(i, c)];
-                }
-                for (c, col) in cols.clone().enumerate() {
-                    self.ws.jm[(row, col)] = jac.joints[(i, c)];
-                }
             }
         }
     }
 
-    /// Step 3 (partition): Hb^-1 (6 x 6 Cholesky), X = Hb^-1 Hbm, Jh* = Jm - Jb X,
-    /// u = Fb + Jb^T Fh_b - cb, and r -= Jb Hb^-1 u. H* is never formed
-    /// (see [`Self::torques_from`]).
+    /// Step 3 (partition): Hb = L L^T, X = Hb^-1 Hbm, u = Fb + Jb^T Fh_b - cb,
+    /// Jh* = Jm - Jb X and r -= Jb Hb^-1 u, a row at a time. H* is never
+    /// formed (see [`Self::torques_from`]).
     fn reduce(&mut self, input: &ControlInput<'_>) -> Result<(), ControlError> {
         let s = input.snapshot;
         let ws = &mut self.ws;
         let nv = s.m.nrows();
+        let n = nv - 6;
         let m = s.m.as_slice();
-        let hb = Matrix6::from_fn(|i, j| m[i + nv * j]);
-        let Some(cholesky) = hb.cholesky() else {
+        // M is symmetric and column-major: row c of Hbm is column c of M below row 6.
+        let hb: [[f64; 6]; 6] = std::array::from_fn(|i| std::array::from_fn(|j| m[i + nv * j]));
+        let Some(chol) = Cholesky6::new(&hb) else {
             return Err(ControlError::BaseInertia { t: input.t });
         };
-        ws.hb_inv = cholesky.inverse();
-        for (j, xj) in ws.x.as_mut_slice().chunks_exact_mut(6).enumerate() {
-            let hbm_j = Vector6::from_column_slice(&m[nv * (6 + j)..nv * (6 + j) + 6]);
-            xj.copy_from_slice((ws.hb_inv * hbm_j).as_slice());
+        for (b, xb) in ws.x.iter_mut().enumerate() {
+            *xb = std::array::from_fn(|c| {
+                std::array::from_fn(|w| m.get(nv * (6 + BLOCK * b + w) + c).copied().unwrap_or(0.0))
+            });
+            chol.solve_block(xb);
         }
-        ws.jh.copy_from(&ws.jm);
-        linalg::mul_add(&mut ws.jh, -1.0, &ws.jb, &ws.x);
-        let mut u = Vector6::from_column_slice(&input.base_wrench[..]) - s.c.fixed_rows::<6>(0);
         ws.jt_fh.fill(0.0);
         for ((jac, fh), joints) in s.jacobians.iter().zip(&ws.fh_b).zip(&self.joints) {
             jac.add_transpose_mul(fh, joints.clone(), &mut ws.jt_fh);
         }
-        u += Vector6::from_column_slice(&ws.jt_fh[..6]);
-        ws.hb_inv_u = ws.hb_inv * u;
-        for (row, r) in ws.r.iter_mut().enumerate() {
-            *r -= (0..6).map(|c| ws.jb[(row, c)] * ws.hb_inv_u[c]).sum::<f64>();
+        let mut u: [f64; 6] = std::array::from_fn(|c| input.base_wrench[c] + ws.jt_fh[c] - s.c[c]);
+        chol.solve(&mut u);
+        ws.hb_inv_u = u;
+        for (a, jac) in s.jacobians.iter().enumerate() {
+            let (rows, cols) = (self.rows[a].clone(), self.joints[a].clone());
+            for (i, row) in rows.enumerate() {
+                let jh = &mut ws.jh[row * n..(row + 1) * n];
+                for (b, xb) in ws.x.iter().enumerate() {
+                    let mut v = [0.0; BLOCK];
+                    for (c, xc) in xb.iter().enumerate() {
+                        let jb = jac.base[(i, c)];
+                        v.iter_mut().zip(xc).for_each(|(v, x)| *v -= jb * x);
+                    }
+                    let out = &mut jh[BLOCK * b..(BLOCK * (b + 1)).min(n)];
+                    out.copy_from_slice(&v[..out.len()]);
+                }
+                for (h, jm) in jh[cols.clone()].iter_mut().zip(jac.joints.row(i).iter()) {
+                    *h += jm;
+                }
+                ws.r[row] -= (0..6).map(|c| jac.base[(i, c)] * u[c]).sum::<f64>();
+            }
         }
         Ok(())
     }
@@ -410,20 +414,25 @@ impl ImpedanceController {
         }
         self.damping = lambda2.sqrt();
         let ws = &mut self.ws;
+        let (k, n) = (ws.r.len(), ws.qdd.len());
         match ws.lu.as_mut() {
             Some(lu) if lambda2 == 0.0 => {
                 if !lu.factor(&ws.jh) {
                     return Err(singular(0.0));
                 }
-                ws.qdd.copy_from(&ws.r);
-                lu.solve(ws.qdd.as_mut_slice(), &mut ws.tmp);
+                ws.qdd.copy_from_slice(&ws.r);
+                lu.solve(&mut ws.qdd, &mut ws.tmp);
             }
             _ => {
-                if !gram_factor(&ws.jh, lambda2, &mut ws.y) {
-                    return Err(singular(self.monitor.get_mut().exact(ws.jh.as_slice())));
+                if !linalg::gram_cholesky(&ws.jh, k, n, lambda2, &mut ws.y) {
+                    return Err(singular(self.monitor.get_mut().exact(&ws.jh)));
                 }
-                linalg::cholesky_solve(&ws.y, ws.r.as_mut_slice());
-                ws.qdd.gemv_tr(1.0, &ws.jh, &ws.r, 0.0);
+                linalg::cholesky_solve(&ws.y, k, &mut ws.r);
+                // q'' = Jh*^T y.
+                ws.qdd.fill(0.0);
+                for (row, y) in ws.jh.chunks_exact(n).zip(&ws.r) {
+                    linalg::axpy(&mut ws.qdd, *y, row);
+                }
             }
         }
         Ok(())
@@ -443,30 +452,19 @@ impl ImpedanceController {
         let nv = s.m.nrows();
         let m = s.m.as_slice();
         let qdd = ws.qdd.as_slice();
-        let mut y = -ws.hb_inv_u;
-        for (xj, qj) in ws.x.as_slice().chunks_exact(6).zip(qdd) {
-            y += Vector6::from_column_slice(xj) * *qj;
+        let mut y = ws.hb_inv_u.map(|v| -v);
+        for (xb, qb) in ws.x.iter().zip(qdd.chunks(BLOCK)) {
+            for (yc, xc) in y.iter_mut().zip(xb) {
+                *yc += linalg::dot(xc, qb);
+            }
         }
         for (i, t) in tau.iter_mut().enumerate() {
             let col = &m[nv * (6 + i)..nv * (7 + i)];
-            let inertial: f64 = col[6..].iter().zip(qdd).map(|(h, q)| h * q).sum();
-            let coupling: f64 = col[..6].iter().zip(y.iter()).map(|(h, y)| h * y).sum();
-            *t = inertial + s.c[6 + i] - coupling;
-        }
-        for (t, g) in tau.iter_mut().zip(&ws.jt_fh[6..]) {
-            *t -= g;
+            let inertial = linalg::dot(&col[6..], qdd);
+            let coupling = linalg::dot(&col[..6], &y);
+            *t = inertial + s.c[6 + i] - coupling - ws.jt_fh[6 + i];
         }
     }
-}
-
-/// Y = A A^T + lambda2 I, factored in place (Cholesky). `false` if not SPD.
-fn gram_factor(a: &DMatrix<f64>, lambda2: f64, y: &mut DMatrix<f64>) -> bool {
-    y.fill(0.0);
-    linalg::mul_nt_add(y, 1.0, a, a);
-    for i in 0..y.nrows() {
-        y[(i, i)] += lambda2;
-    }
-    linalg::cholesky_in_place(y)
 }
 
 impl JointController for ImpedanceController {
@@ -487,7 +485,7 @@ impl JointController for ImpedanceController {
             Sigma::Unknown => None,
             Sigma::Exact(sigma) => Some(sigma),
             Sigma::Above(_) => {
-                let sigma = self.monitor.borrow_mut().exact(self.ws.jh.as_slice());
+                let sigma = self.monitor.borrow_mut().exact(&self.ws.jh);
                 self.sigma.set(Sigma::Exact(sigma));
                 Some(sigma)
             }
@@ -525,7 +523,7 @@ mod tests {
     use crate::RobotDescription;
     use crate::dynamics::{Dynamics, ForwardDynamics, GenericDynamics};
     use crate::snapshot::Snapshot;
-    use nalgebra::UnitQuaternion;
+    use nalgebra::{DVector, UnitQuaternion};
 
     /// A base with one arm of `links` joints whose axes alternate z, y, x.
     fn robot(arms: &[usize]) -> GenericDynamics {
@@ -689,15 +687,15 @@ mod tests {
             },
         )
         .expect("valid");
-        ctl.ws.jh = DMatrix::from_fn(6, 6, |i, j| if i == j && i < 5 { 1.0 } else { 0.0 });
-        ctl.ws.r = DVector::from_element(6, 1.0);
+        ctl.ws.jh = (0..36).map(|e| if e % 7 == 0 && e < 35 { 1.0 } else { 0.0 }).collect();
+        ctl.ws.r = vec![1.0; 6];
         ctl.solve_task(0.0).expect("damped");
         assert_eq!(ctl.min_singular_value(), Some(0.0));
         assert!((ctl.damping() - 0.1).abs() < 1e-15);
         assert!(ctl.ws.qdd.iter().all(|x| x.is_finite()));
         assert_eq!(ctl.ws.qdd[5], 0.0);
         ctl.config.singularity.action = SingularityAction::Stop;
-        ctl.ws.r = DVector::from_element(6, 1.0);
+        ctl.ws.r = vec![1.0; 6];
         let err = ctl.solve_task(1.5).unwrap_err().to_string();
         assert!(err.contains("t = 1.5") && err.contains("singular"), "{err}");
     }

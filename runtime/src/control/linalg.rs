@@ -1,195 +1,241 @@
 //! Small dense linear algebra on preallocated buffers: nothing here allocates.
 //!
 //! nalgebra's dynamic decompositions (`LU`, `Cholesky`, `SVD`) and its
-//! matrix-matrix products of dynamic size allocate (the products go through
-//! `matrixmultiply`, which allocates packing buffers), so the control and
-//! simulation loops use these instead. The matrices are small (tens of rows).
+//! dynamic matrix products allocate, and its fixed-size ones stop at sizes
+//! known at compile time, so the control step uses these kernels. The
+//! matrices are small (tens of rows), row-major and contiguous; every kernel
+//! runs over whole rows (dot products and axpys, which the compiler
+//! vectorises), never over strided columns.
 //!
-//! - [`Lu`]: P A = L U with partial pivoting.
-//! - [`cholesky_in_place`] / [`cholesky_solve`]: A = U^T U for SPD A.
-//! - [`mul_add`], [`mul_nt_add`]: C += alpha op(A) op(B).
-//!
-//! Matrices are column-major and contiguous; the kernels run over whole
-//! column slices (dot products and axpys) rather than element indexing.
-
-use nalgebra::DMatrix;
+//! - [`Lu`]: P A = L U with partial pivoting (row swaps are contiguous).
+//! - [`Cholesky6`]: Hb = L L^T of the 6 x 6 base inertia, and solves with
+//!   one or many right-hand sides.
+//! - [`gram_cholesky`] / [`cholesky_solve`]: A A^T + l^2 I = L L^T.
 
 /// a . b.
-fn dot(a: &[f64], b: &[f64]) -> f64 {
+#[inline]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// y += alpha x.
-fn axpy(y: &mut [f64], alpha: f64, x: &[f64]) {
+#[inline]
+pub fn axpy(y: &mut [f64], alpha: f64, x: &[f64]) {
     y.iter_mut().zip(x).for_each(|(y, x)| *y += alpha * x);
 }
 
-/// Columns `k < j` of a column-major `n x n` matrix: (column k, column j).
-fn two_columns(data: &mut [f64], n: usize, k: usize, j: usize) -> (&[f64], &mut [f64]) {
-    debug_assert!(k < j);
-    let (left, right) = data.split_at_mut(j * n);
-    (&left[k * n..(k + 1) * n], &mut right[..n])
+/// Rows `k` and `i > k` of a row-major matrix with rows of `n`.
+fn two_rows(data: &mut [f64], n: usize, k: usize, i: usize) -> (&[f64], &mut [f64]) {
+    debug_assert!(k < i);
+    let (upper, lower) = data.split_at_mut(i * n);
+    (&upper[k * n..(k + 1) * n], &mut lower[..n])
 }
 
-/// An LU factorisation with partial pivoting, P A = L U, in its own storage.
+/// LU factorisation with partial pivoting of an n x n matrix, P A = L U.
+///
+/// The elimination updates whole rows (row_i -= l row_k over all n
+/// columns: one vector loop of fixed length, no short tails) and keeps the
+/// multipliers apart in `l`; the part of `u` left of the diagonal is then
+/// rounding residue that nothing reads.
 #[derive(Debug, Clone)]
 pub struct Lu {
-    lu: DMatrix<f64>,
-    /// Row `i` of P A is row `perm[i]` of A.
+    n: usize,
+    /// U on and above the diagonal.
+    u: Vec<f64>,
+    /// L strictly below the diagonal (unit diagonal implied).
+    l: Vec<f64>,
+    /// 1 / U_ii.
+    inv_diag: Vec<f64>,
     perm: Vec<usize>,
 }
 
 impl Lu {
-    /// A workspace for `n x n` matrices.
+    /// Storage for n x n matrices.
     pub fn new(n: usize) -> Self {
         Lu {
-            lu: DMatrix::zeros(n, n),
+            n,
+            u: vec![0.0; n * n],
+            l: vec![0.0; n * n],
+            inv_diag: vec![0.0; n],
             perm: (0..n).collect(),
         }
     }
 
-    /// Factorises `a` (copied). Returns `false` if `a` is exactly singular.
-    /// Column-oriented: every update is an axpy on a contiguous column.
-    pub fn factor(&mut self, a: &DMatrix<f64>) -> bool {
-        let n = self.lu.nrows();
-        debug_assert_eq!(a.shape(), (n, n));
-        self.lu.copy_from(a);
+    /// Factors the row-major `a`; `false` if a pivot is zero or not finite.
+    pub fn factor(&mut self, a: &[f64]) -> bool {
+        let n = self.n;
+        self.u.copy_from_slice(&a[..n * n]);
         for (i, p) in self.perm.iter_mut().enumerate() {
             *p = i;
         }
+        let u = self.u.as_mut_slice();
         for k in 0..n {
-            let col = &self.lu.as_slice()[k * n..(k + 1) * n];
             let pivot = (k..n)
-                .max_by(|&i, &j| col[i].abs().total_cmp(&col[j].abs()))
+                .max_by(|&i, &j| u[i * n + k].abs().total_cmp(&u[j * n + k].abs()))
                 .unwrap_or(k);
-            let d = col[pivot];
+            let d = u[pivot * n + k];
             if d == 0.0 || !d.is_finite() {
                 return false;
             }
             if pivot != k {
-                self.lu.swap_rows(pivot, k);
+                let (upper, lower) = u.split_at_mut(pivot * n);
+                upper[k * n..(k + 1) * n].swap_with_slice(&mut lower[..n]);
+                let (upper, lower) = self.l.split_at_mut(pivot * n);
+                upper[k * n..k * n + k].swap_with_slice(&mut lower[..k]);
                 self.perm.swap(pivot, k);
             }
-            let data = self.lu.as_mut_slice();
-            data[k * n + k + 1..(k + 1) * n].iter_mut().for_each(|l| *l /= d);
-            for j in k + 1..n {
-                let (ck, cj) = two_columns(data, n, k, j);
-                let ukj = cj[k];
-                if ukj != 0.0 {
-                    axpy(&mut cj[k + 1..], -ukj, &ck[k + 1..]);
-                }
+            let inv = 1.0 / d;
+            self.inv_diag[k] = inv;
+            for i in k + 1..n {
+                let (rk, ri) = two_rows(u, n, k, i);
+                let l = ri[k] * inv;
+                self.l[i * n + k] = l;
+                axpy(ri, -l, rk);
             }
         }
         true
     }
 
-    /// Solves A x = b in place (after a successful [`Lu::factor`]).
+    /// Solves A x = b in place (`b` holds b on entry) with the last factors;
+    /// `tmp` holds n values.
     pub fn solve(&self, b: &mut [f64], tmp: &mut [f64]) {
-        let n = self.lu.nrows();
-        let data = self.lu.as_slice();
+        let n = self.n;
         let y = &mut tmp[..n];
         for (i, y) in y.iter_mut().enumerate() {
             *y = b[self.perm[i]];
         }
-        for j in 0..n {
-            let yj = y[j];
-            axpy(&mut y[j + 1..], -yj, &data[j * n + j + 1..(j + 1) * n]);
+        for i in 1..n {
+            y[i] -= dot(&self.l[i * n..i * n + i], &y[..i]);
         }
-        for j in (0..n).rev() {
-            y[j] /= data[j * n + j];
-            let xj = y[j];
-            axpy(&mut y[..j], -xj, &data[j * n..j * n + j]);
+        for i in (0..n).rev() {
+            let row = &self.u[i * n..(i + 1) * n];
+            y[i] = (y[i] - dot(&row[i + 1..], &y[i + 1..])) * self.inv_diag[i];
         }
         b[..n].copy_from_slice(y);
     }
 }
 
-/// Factorises the SPD matrix `a` = U^T U in place, U upper triangular in
-/// the upper triangle (only the upper triangle of `a` is read). Returns
-/// `false` (and leaves `a` partly overwritten) if a pivot is not positive,
-/// i.e. `a` is not positive definite to working precision.
-pub fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
-    let n = a.nrows();
-    let data = a.as_mut_slice();
-    for j in 0..n {
-        for k in 0..j {
-            let (ck, cj) = two_columns(data, n, k, j);
-            cj[k] = (cj[k] - dot(&ck[..k], &cj[..k])) / ck[k];
+/// The Cholesky factor L (lower, row-major) of a 6 x 6 SPD matrix, with
+/// the reciprocals of its diagonal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cholesky6 {
+    l: [[f64; 6]; 6],
+    inv_diag: [f64; 6],
+}
+
+impl Cholesky6 {
+    /// Factors the symmetric `a` (only its lower triangle is read); `None`
+    /// if it is not positive definite.
+    pub fn new(a: &[[f64; 6]; 6]) -> Option<Self> {
+        let mut l = [[0.0; 6]; 6];
+        let mut inv_diag = [0.0; 6];
+        for i in 0..6 {
+            for j in 0..=i {
+                let s = a[i][j] - dot(&l[i][..j], &l[j][..j]);
+                if i == j {
+                    if !(s > 0.0 && s.is_finite()) {
+                        return None;
+                    }
+                    l[i][i] = s.sqrt();
+                    inv_diag[i] = 1.0 / l[i][i];
+                } else {
+                    l[i][j] = s * inv_diag[j];
+                }
+            }
         }
-        let cj = &mut data[j * n..(j + 1) * n];
-        let d = cj[j] - dot(&cj[..j], &cj[..j]);
-        if !(d > 0.0 && d.is_finite()) {
-            return false;
+        Some(Cholesky6 { l, inv_diag })
+    }
+
+    /// Solves A x = b in place.
+    #[inline]
+    pub fn solve(&self, b: &mut [f64; 6]) {
+        for i in 0..6 {
+            b[i] = (b[i] - dot(&self.l[i][..i], &b[..i])) * self.inv_diag[i];
         }
-        cj[j] = d.sqrt();
+        for i in (0..6).rev() {
+            let s: f64 = (i + 1..6).map(|j| self.l[j][i] * b[j]).sum();
+            b[i] = (b[i] - s) * self.inv_diag[i];
+        }
+    }
+
+    /// Solves A X = B in place for a block of `W` right-hand sides
+    /// (`b[i]` holds row i of B on entry), the `W` columns at once.
+    #[inline]
+    pub fn solve_block<const W: usize>(&self, b: &mut [[f64; W]; 6]) {
+        for i in 0..6 {
+            for j in 0..i {
+                let (bj, l) = (b[j], self.l[i][j]);
+                b[i].iter_mut().zip(bj).for_each(|(v, w)| *v -= l * w);
+            }
+            b[i].iter_mut().for_each(|v| *v *= self.inv_diag[i]);
+        }
+        for i in (0..6).rev() {
+            for j in i + 1..6 {
+                let (bj, l) = (b[j], self.l[j][i]);
+                b[i].iter_mut().zip(bj).for_each(|(v, w)| *v -= l * w);
+            }
+            b[i].iter_mut().for_each(|v| *v *= self.inv_diag[i]);
+        }
+    }
+}
+
+/// Y = A A^T + lambda2 I for the row-major k x n `a`, factored in place
+/// into its Cholesky factor (lower, row-major k x k `y`). `false` if it is
+/// not positive definite.
+pub fn gram_cholesky(a: &[f64], k: usize, n: usize, lambda2: f64, y: &mut [f64]) -> bool {
+    for i in 0..k {
+        let ri = &a[i * n..(i + 1) * n];
+        for j in 0..=i {
+            let g = dot(ri, &a[j * n..(j + 1) * n]) + if i == j { lambda2 } else { 0.0 };
+            let s = g - dot(&y[i * k..i * k + j], &y[j * k..j * k + j]);
+            if i == j {
+                if !(s > 0.0 && s.is_finite()) {
+                    return false;
+                }
+                y[i * k + i] = s.sqrt();
+            } else {
+                y[i * k + j] = s / y[j * k + j];
+            }
+        }
     }
     true
 }
 
-/// Solves U^T U x = b in place with the factor of [`cholesky_in_place`].
-pub fn cholesky_solve(u: &DMatrix<f64>, b: &mut [f64]) {
-    let n = u.nrows();
-    let data = u.as_slice();
-    for i in 0..n {
-        let col = &data[i * n..(i + 1) * n];
-        b[i] = (b[i] - dot(&col[..i], &b[..i])) / col[i];
+/// Solves L L^T x = b in place with the factor of [`gram_cholesky`].
+pub fn cholesky_solve(l: &[f64], k: usize, b: &mut [f64]) {
+    for i in 0..k {
+        b[i] = (b[i] - dot(&l[i * k..i * k + i], &b[..i])) / l[i * k + i];
     }
-    for j in (0..n).rev() {
-        b[j] /= data[j * n + j];
-        let xj = b[j];
-        axpy(&mut b[..j], -xj, &data[j * n..j * n + j]);
-    }
-}
-
-/// C += alpha A B.
-pub fn mul_add(c: &mut DMatrix<f64>, alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f64>) {
-    let (m, k) = a.shape();
-    debug_assert_eq!((m, b.ncols(), k), (c.nrows(), c.ncols(), b.nrows()));
-    let a = a.as_slice();
-    for (cj, bj) in c.as_mut_slice().chunks_exact_mut(m).zip(b.as_slice().chunks_exact(k)) {
-        for (l, blj) in bj.iter().enumerate() {
-            if *blj != 0.0 {
-                axpy(cj, alpha * blj, &a[l * m..(l + 1) * m]);
-            }
-        }
-    }
-}
-
-/// C += alpha A B^T.
-pub fn mul_nt_add(c: &mut DMatrix<f64>, alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f64>) {
-    let (m, k) = a.shape();
-    debug_assert_eq!((m, b.nrows(), k), (c.nrows(), c.ncols(), b.ncols()));
-    let (a, b, nb) = (a.as_slice(), b.as_slice(), b.nrows());
-    for l in 0..k {
-        let al = &a[l * m..(l + 1) * m];
-        for (j, cj) in c.as_mut_slice().chunks_exact_mut(m).enumerate() {
-            let bjl = b[l * nb + j];
-            if bjl != 0.0 {
-                axpy(cj, alpha * bjl, al);
-            }
-        }
+    for i in (0..k).rev() {
+        b[i] /= l[i * k + i];
+        let xi = b[i];
+        axpy(&mut b[..i], -xi, &l[i * k..i * k + i]);
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::DVector;
+    use nalgebra::{DMatrix, DVector};
 
-    fn test_matrix(n: usize, seed: u64) -> DMatrix<f64> {
+    fn test_matrix(rows: usize, cols: usize, seed: u64) -> DMatrix<f64> {
         let mut s = seed;
-        DMatrix::from_fn(n, n, |_, _| {
+        DMatrix::from_fn(rows, cols, |_, _| {
             s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             ((s >> 11) as f64 / (1u64 << 53) as f64) - 0.5
         })
     }
 
+    fn row_major(a: &DMatrix<f64>) -> Vec<f64> {
+        a.transpose().as_slice().to_vec()
+    }
+
     #[test]
     fn lu_solves() {
-        let a = test_matrix(7, 3);
+        let a = test_matrix(7, 7, 3);
         let x = DVector::from_fn(7, |i, _| i as f64 - 2.5);
         let mut lu = Lu::new(7);
-        assert!(lu.factor(&a));
+        assert!(lu.factor(&row_major(&a)));
         let mut tmp = vec![0.0; 7];
         let mut b = (&a * &x).as_slice().to_vec();
         lu.solve(&mut b, &mut tmp);
@@ -200,42 +246,48 @@ mod tests {
 
     #[test]
     fn lu_reports_an_exactly_singular_matrix() {
-        let mut a = test_matrix(4, 5);
+        let mut a = test_matrix(4, 4, 5);
         let row = a.row(1).into_owned();
         a.set_row(3, &(row * 2.0));
         a.set_row(2, &nalgebra::RowDVector::zeros(4));
         let mut lu = Lu::new(4);
-        assert!(!lu.factor(&a));
+        assert!(!lu.factor(&row_major(&a)));
+    }
+
+    fn spd6() -> DMatrix<f64> {
+        let b = test_matrix(6, 9, 9);
+        &b * b.transpose() + DMatrix::identity(6, 6) * 0.1
     }
 
     #[test]
-    fn cholesky_solves_spd_systems_and_rejects_indefinite_ones() {
-        let b = test_matrix(6, 9);
-        let a = &b * b.transpose() + DMatrix::identity(6, 6) * 0.1;
+    fn cholesky6_solves_one_and_many_right_hand_sides_and_rejects_indefinite_matrices() {
+        let a = spd6();
+        let rows: [[f64; 6]; 6] = std::array::from_fn(|i| std::array::from_fn(|j| a[(i, j)]));
+        let chol = Cholesky6::new(&rows).expect("SPD");
         let x = DVector::from_fn(6, |i, _| (i as f64).sin());
-        let mut l = a.clone();
-        assert!(cholesky_in_place(&mut l));
-        let mut rhs = (&a * &x).as_slice().to_vec();
-        cholesky_solve(&l, &mut rhs);
-        for i in 0..6 {
-            assert!((rhs[i] - x[i]).abs() < 1e-10);
-        }
-        let mut bad = -a;
-        assert!(!cholesky_in_place(&mut bad));
+        let mut b: [f64; 6] = std::array::from_fn(|i| (&a * &x)[i]);
+        chol.solve(&mut b);
+        assert!(b.iter().zip(x.iter()).all(|(b, x)| (b - x).abs() < 1e-10), "{b:?}");
+        let xs = test_matrix(6, 4, 11);
+        let b = &a * &xs;
+        let mut bs: [[f64; 4]; 6] = std::array::from_fn(|i| std::array::from_fn(|j| b[(i, j)]));
+        chol.solve_block(&mut bs);
+        assert!((0..24).all(|e| (bs[e / 4][e % 4] - xs[(e / 4, e % 4)]).abs() < 1e-10));
+        let neg: [[f64; 6]; 6] = rows.map(|r| r.map(|v| -v));
+        assert!(Cholesky6::new(&neg).is_none());
     }
 
     #[test]
-    fn products_match_nalgebra() {
-        let a = test_matrix(5, 1).columns(0, 3).into_owned();
-        let b = test_matrix(5, 2).columns(0, 4).into_owned();
-        let mut d = DMatrix::zeros(5, 5);
-        mul_nt_add(&mut d, -1.0, &a, &a);
-        assert!((d + &a * a.transpose()).norm() < 1e-14);
-        let mut e = DMatrix::zeros(3, 4);
-        mul_add(&mut e, 1.0, &a.transpose(), &b);
-        assert!((e - a.transpose() * &b).norm() < 1e-14);
-        let mut f = DMatrix::zeros(3, 4);
-        mul_nt_add(&mut f, 0.5, &a.transpose(), &b.transpose());
-        assert!((f - a.transpose() * &b * 0.5).norm() < 1e-14);
+    fn the_gram_factor_solves_damped_normal_equations() {
+        let a = test_matrix(4, 7, 2);
+        let lambda2 = 0.3;
+        let g = &a * a.transpose() + DMatrix::identity(4, 4) * lambda2;
+        let x = DVector::from_fn(4, |i, _| 1.0 - i as f64);
+        let mut y = vec![0.0; 16];
+        assert!(gram_cholesky(&row_major(&a), 4, 7, lambda2, &mut y));
+        let mut b = (&g * &x).as_slice().to_vec();
+        cholesky_solve(&y, 4, &mut b);
+        assert!(b.iter().zip(x.iter()).all(|(b, x)| (b - x).abs() < 1e-12), "{b:?}");
+        assert!(!gram_cholesky(&[0.0; 8], 2, 4, 0.0, &mut y));
     }
 }

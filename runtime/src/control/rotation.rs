@@ -31,7 +31,18 @@
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 
 /// The rotation vector (axis times angle, angle in [0, pi]) of a rotation matrix.
+///
+/// Below 14.3 deg (the tip and grasp errors) it is read off the matrix
+/// directly: with a = vee(R - R^T) = 4 w v and b = 1 + tr R = 4 w^2, v/w = a/b
+/// and phi = 2 atan(|v|/w)/(|v|/w) v/w, without a square root, a normalisation or libm.
 pub fn rotation_vector(r: &Matrix3<f64>) -> Vector3<f64> {
+    let a = Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]);
+    let b = 1.0 + r.trace();
+    let a2 = a.norm_squared();
+    if b > 0.0 && a2 <= (ATAN_SERIES_BELOW * b).powi(2) {
+        let inv_b = 1.0 / b;
+        return a * (2.0 * inv_b * atan_ratio(a2 * inv_b * inv_b));
+    }
     quaternion_rotation_vector(&UnitQuaternion::from_rotation_matrix(
         &Rotation3::from_matrix_unchecked(*r),
     ))
@@ -43,9 +54,28 @@ pub fn quaternion_rotation_vector(q: &UnitQuaternion<f64>) -> Vector3<f64> {
     let s = v.norm();
     if s == 0.0 {
         Vector3::zeros()
+    } else if s <= ATAN_SERIES_BELOW * w {
+        v * (2.0 * atan_ratio((s / w).powi(2)) / w)
     } else {
         v * (2.0 * s.atan2(w) / s)
     }
+}
+
+/// Below this ratio |v|/w (an angle of 14.3 deg) [`atan_ratio`] replaces `atan2`.
+const ATAN_SERIES_BELOW: f64 = 0.125;
+
+/// atan(x)/x from y = x^2, for |x| <= [`ATAN_SERIES_BELOW`]: its
+/// alternating series sum (-y)^j/(2j+1) to j = 8, whose first omitted term,
+/// x^18/19, is below 3e-18; evaluated by Estrin's scheme (a dependency
+/// chain of five multiply-adds instead of Horner's nine).
+fn atan_ratio(y: f64) -> f64 {
+    let c = |j: i32| (-1f64).powi(j) / f64::from(2 * j + 1);
+    let (y2, fma) = (y * y, spacearm_core::scalar::mul_add);
+    let y4 = y2 * y2;
+    let pair = |j: i32| fma(c(j + 1), y, c(j));
+    let low = fma(pair(2), y2, pair(0));
+    let high = fma(pair(6), y2, pair(4));
+    fma(fma(c(8), y4, high), y4, low)
 }
 
 /// Below this angle the Taylor series replace the closed forms.
@@ -141,6 +171,23 @@ mod tests {
         ] {
             let p = left_jacobian(&phi) * left_jacobian_inverse(&phi);
             assert!((p - Matrix3::identity()).norm() < 1e-13, "{phi:?}");
+        }
+    }
+
+    #[test]
+    fn the_atan_series_matches_libm_up_to_its_switch() {
+        for i in 0..=1000 {
+            let x = ATAN_SERIES_BELOW * i as f64 / 1000.0 + 1e-300;
+            let want = x.atan() / x;
+            assert!((atan_ratio(x * x) - want).abs() <= 3e-16 * want, "x = {x}");
+        }
+        let axis = Vector3::new(0.3, -0.5, 0.8).normalize();
+        let switch = 2.0 * ATAN_SERIES_BELOW.atan();
+        for angle in [switch * (1.0 - 1e-12), switch * (1.0 + 1e-12)] {
+            let q = UnitQuaternion::from_scaled_axis(axis * angle);
+            assert!((quaternion_rotation_vector(&q) - axis * angle).norm() < 1e-15);
+            let r = q.to_rotation_matrix();
+            assert!((rotation_vector(r.matrix()) - axis * angle).norm() < 1e-15);
         }
     }
 

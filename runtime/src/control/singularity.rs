@@ -43,6 +43,8 @@
 //! sigma_min carries a relative error of about eps (sigma_max/sigma_min)^2,
 //! 1e-9 at a condition number of 3,000: far inside the 1e-3 a policy needs.
 
+use super::linalg::dot;
+
 /// Relative tolerance of a running minimum of sigma_min
 /// ([`Sample::min_singular_value_below`](crate::sim::Sample::min_singular_value_below)):
 /// at the level of the exact value's own rounding error.
@@ -57,7 +59,7 @@ const MAX_NEWTON: usize = 100;
 pub struct SingularityMonitor {
     rows: usize,
     cols: usize,
-    /// A at the last exact evaluation (column-major, rows x cols).
+    /// A at the last exact evaluation (row-major, rows x cols).
     reference: Vec<f64>,
     /// sigma_min of `reference`; NaN before the first exact evaluation.
     reference_sigma: f64,
@@ -88,7 +90,7 @@ impl SingularityMonitor {
         }
     }
 
-    /// A rigorous lower bound on sigma_min(a) (`a` column-major): the
+    /// A rigorous lower bound on sigma_min(a) (`a` row-major): the
     /// reference's sigma_min minus ||a - reference||_F; -inf before the first
     /// exact evaluation.
     pub fn lower_bound(&self, a: &[f64]) -> f64 {
@@ -99,7 +101,7 @@ impl SingularityMonitor {
         self.reference_sigma - d2.sqrt()
     }
 
-    /// sigma_min(a) (`a` column-major, rows x cols); `a` becomes the
+    /// sigma_min(a) (`a` row-major, rows x cols); `a` becomes the
     /// reference of later bounds. 0 if `a` is rank-deficient, NaN if it is
     /// not finite.
     pub fn exact(&mut self, a: &[f64]) -> f64 {
@@ -133,15 +135,11 @@ impl SingularityMonitor {
 
     /// G = A A^T / trace(A A^T) into `gram`; returns the trace.
     fn form_gram(&mut self, a: &[f64]) -> f64 {
-        let k = self.rows;
-        self.gram.fill(0.0);
-        for col in a.chunks_exact(k) {
-            for j in 0..k {
-                let cj = col[j];
-                let g = &mut self.gram[j * k..(j + 1) * k];
-                for i in j..k {
-                    g[i] += col[i] * cj;
-                }
+        let (k, n) = (self.rows, self.cols);
+        for i in 0..k {
+            let ri = &a[i * n..(i + 1) * n];
+            for j in 0..=i {
+                self.gram[j * k + i] = dot(ri, &a[j * n..(j + 1) * n]);
             }
         }
         let trace: f64 = (0..k).map(|i| self.gram[i * k + i]).sum();
@@ -255,6 +253,10 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
+    fn row_major(a: &DMatrix<f64>) -> Vec<f64> {
+        a.transpose().as_slice().to_vec()
+    }
+
     fn reference_sigma(a: &DMatrix<f64>) -> f64 {
         a.clone().svd(false, false).singular_values.min()
     }
@@ -282,7 +284,7 @@ mod tests {
             for _ in 0..50 {
                 let a = random(k, n, &mut rng);
                 let want = reference_sigma(&a);
-                let got = SingularityMonitor::new(k, n).exact(a.as_slice());
+                let got = SingularityMonitor::new(k, n).exact(&row_major(&a));
                 assert!((got - want).abs() <= 1e-10 * want.max(1e-3), "{k}x{n}: {got} vs {want}");
             }
         }
@@ -296,7 +298,7 @@ mod tests {
             sigma[0] = 0.01;
             sigma[1] = 0.01 * (1.0 + gap);
             let a = with_singular_values(&sigma, 12, &mut rng);
-            let got = SingularityMonitor::new(12, 12).exact(a.as_slice());
+            let got = SingularityMonitor::new(12, 12).exact(&row_major(&a));
             assert!((got - 0.01).abs() < 1e-9, "gap {gap}: {got}");
         }
     }
@@ -307,7 +309,7 @@ mod tests {
         let mut sigma = vec![1.0; 6];
         sigma[3] = 0.0;
         let a = with_singular_values(&sigma, 8, &mut rng);
-        assert!(SingularityMonitor::new(6, 8).exact(a.as_slice()) < 1e-7);
+        assert!(SingularityMonitor::new(6, 8).exact(&row_major(&a)) < 1e-7);
         assert_eq!(SingularityMonitor::new(3, 3).exact(&[0.0; 9]), 0.0);
         let mut nan = vec![1.0; 9];
         nan[4] = f64::NAN;
@@ -322,15 +324,15 @@ mod tests {
         let a0 = random(12, 12, &mut rng);
         let da = random(12, 12, &mut rng) * 1e-4;
         let mut monitor = SingularityMonitor::new(12, 12);
-        assert_eq!(monitor.lower_bound(a0.as_slice()), f64::NEG_INFINITY);
-        monitor.exact(a0.as_slice());
+        assert_eq!(monitor.lower_bound(&row_major(&a0)), f64::NEG_INFINITY);
+        monitor.exact(&row_major(&a0));
         for step in 1..200 {
             let a = &a0 + &da * step as f64;
             let exact = reference_sigma(&a);
-            let bound = monitor.lower_bound(a.as_slice());
+            let bound = monitor.lower_bound(&row_major(&a));
             assert!(bound <= exact, "step {step}: bound {bound} above sigma {exact}");
             if step % 5 == 0 {
-                let got = monitor.exact(a.as_slice());
+                let got = monitor.exact(&row_major(&a));
                 assert!(
                     (got - exact).abs() < 1e-11 * exact.max(1.0),
                     "step {step}: {got} vs {exact}"
@@ -338,7 +340,7 @@ mod tests {
             }
         }
         let a = &a0 + &da * 200.0;
-        let gap = monitor.exact(a.as_slice()) - monitor.lower_bound((&a + &da).as_slice());
+        let gap = monitor.exact(&row_major(&a)) - monitor.lower_bound(&row_major(&(&a + &da)));
         assert!(gap <= da.norm() * (1.0 + 1e-12));
     }
 }
