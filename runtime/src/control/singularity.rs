@@ -167,7 +167,7 @@ fn tridiagonalize(k: usize, g: &mut [f64], diag: &mut [f64], off2: &mut [f64], s
         // x = g[j+1.., j]; reflect it onto alpha e_1.
         let m = k - j - 1;
         let x = &g[j * k + j + 1..(j + 1) * k];
-        let norm = x.iter().map(|t| t * t).sum::<f64>().sqrt();
+        let norm = dot(x, x).sqrt();
         if norm == 0.0 {
             off2[j] = 0.0;
             continue;
@@ -176,7 +176,7 @@ fn tridiagonalize(k: usize, g: &mut [f64], diag: &mut [f64], off2: &mut [f64], s
         let v = &mut v[..m];
         v.copy_from_slice(x);
         v[0] -= alpha;
-        let vv: f64 = v.iter().map(|t| t * t).sum();
+        let vv = dot(v, v);
         off2[j] = alpha * alpha;
         if vv == 0.0 {
             continue;
@@ -186,9 +186,9 @@ fn tridiagonalize(k: usize, g: &mut [f64], diag: &mut [f64], off2: &mut [f64], s
         let w = &mut w[..m];
         for (c, wc) in w.iter_mut().enumerate() {
             let col = &g[(j + 1 + c) * k + j + 1..(j + 2 + c) * k];
-            *wc = tau * col.iter().zip(v.iter()).map(|(s, t)| s * t).sum::<f64>();
+            *wc = tau * dot(col, v);
         }
-        let kk = 0.5 * tau * v.iter().zip(w.iter()).map(|(s, t)| s * t).sum::<f64>();
+        let kk = 0.5 * tau * dot(v, w);
         w.iter_mut().zip(v.iter()).for_each(|(wi, vi)| *wi -= kk * vi);
         // S -= v w^T + w v^T.
         for c in 0..m {
@@ -216,13 +216,15 @@ fn newton_smallest(diag: &[f64], off2: &[f64], start: f64) -> Option<f64> {
     let mut mu = start;
     for iteration in 0..MAX_NEWTON {
         // Pivots d_i of T - mu I and their derivatives; s = sum d_i'/d_i.
-        let (mut d, mut dd, mut s) = (1.0, 0.0, 0.0);
+        // One division per pivot: r = 1/d_(i-1) serves all three uses.
+        let (mut r, mut dd, mut s) = (1.0, 0.0, 0.0);
         for (i, &a) in diag.iter().enumerate() {
             let e = if i == 0 { 0.0 } else { off2[i - 1] };
             let (dn, ddn) = if e == 0.0 {
                 (a - mu, -1.0)
             } else {
-                (a - mu - e / d, -1.0 + e * dd / (d * d))
+                let er = e * r;
+                (a - mu - er, -1.0 + er * dd * r)
             };
             if dn <= 0.0 {
                 // mu is at or above an eigenvalue: the start was not below
@@ -234,8 +236,8 @@ fn newton_smallest(diag: &[f64], off2: &[f64], start: f64) -> Option<f64> {
                     (mu == 0.0 && dn == 0.0).then_some(0.0)
                 };
             }
-            (d, dd) = (dn, ddn);
-            s += dd / d;
+            (r, dd) = (1.0 / dn, ddn);
+            s += dd * r;
         }
         let step = -1.0 / s;
         mu += step;
