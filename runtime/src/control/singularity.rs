@@ -305,6 +305,30 @@ mod tests {
         }
     }
 
+    /// Warm evaluations along a path of matrices whose two smallest
+    /// singular values are apart, close or equal (mirrored arms).
+    #[test]
+    fn warm_evaluations_match_the_svd_with_simple_and_nearly_double_minima() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for gap in [0.5, 1e-3, 1e-8, 0.0] {
+            let mut sigma: Vec<f64> = (0..12).map(|i| 0.4 + 0.2 * i as f64).collect();
+            sigma[0] = 0.02;
+            sigma[1] = 0.02 * (1.0 + gap);
+            let a0 = with_singular_values(&sigma, 12, &mut rng);
+            let da = random(12, 12, &mut rng) * 1e-5;
+            let mut monitor = SingularityMonitor::new(12, 12);
+            for step in 0..20 {
+                let a = &a0 + &da * step as f64;
+                let want = reference_sigma(&a);
+                let got = monitor.exact(&row_major(&a));
+                assert!(
+                    (got - want).abs() <= 1e-10 * want,
+                    "gap {gap}, step {step}: {got} vs {want}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn rank_deficient_and_zero_matrices_give_zero() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
