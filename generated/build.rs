@@ -1,6 +1,8 @@
 //! Runs the code generator on every `robots/*.yaml` and `robots/*.urdf` (or
 //! those of the folder named by `SPACEARM_ROBOTS_DIR`) and writes
-//! `$OUT_DIR/robots.rs`: one module per robot plus the registry `ROBOTS`. A
+//! `$OUT_DIR/robots.rs`: one module per robot plus the registry `ROBOTS`
+//! (each robot's `Functions` and its `LaneFunctions` at every lane count of
+//! [`LANE_COUNTS`]). A
 //! URDF is imported with the options of its companion file `NAME.import`
 //! (if any), and the registry keeps the imported description's YAML. A
 //! description error fails the build with the same message as `spacearm
@@ -14,6 +16,10 @@ use quote::quote;
 use spacearm_codegen::DECLARATIONS;
 use spacearm_core::description::urdf;
 use spacearm_core::{Model, RobotDescription};
+
+/// The lane counts whose lane functions each robot's registry entry holds
+/// (the fields `lanes4`, `lanes8` of `GeneratedRobot`).
+const LANE_COUNTS: [usize; 2] = [4, 8];
 
 fn robots_dir() -> PathBuf {
     println!("cargo:rerun-if-env-changed=SPACEARM_ROBOTS_DIR");
@@ -71,14 +77,27 @@ fn entry(desc: &RobotDescription, yaml: &str, label: &str) -> TokenStream {
         }
     });
     let name = &desc.name;
+    let lanes = LANE_COUNTS.map(|n| lane_entry(&m, n));
+    let lane_fields = LANE_COUNTS.map(|n| Ident::new(&format!("lanes{n}"), Span::call_site()));
     quote! {
         GeneratedRobot {
             name: #name,
             source: #label,
             yaml: #yaml,
             functions: Functions { #(#fields),* },
+            #(#lane_fields: #lanes),*
         }
     }
+}
+
+/// The `LaneFunctions<n>` of robot module `m`.
+fn lane_entry(m: &Ident, n: usize) -> TokenStream {
+    let n = proc_macro2::Literal::usize_unsuffixed(n);
+    let fields = DECLARATIONS.iter().filter(|d| d.lanes.is_some()).map(|d| {
+        let field = Ident::new(d.name, Span::call_site());
+        quote!(#field: #m::lanes::#field::<#n>)
+    });
+    quote!(LaneFunctions { #(#fields),* })
 }
 
 /// The `Functions` table: one field per declared function, of its type.
@@ -91,6 +110,24 @@ fn functions_table() -> TokenStream {
         /// The generated functions of one robot, as `spacearm_codegen::DECLARATIONS` declares them.
         #[allow(clippy::type_complexity)]
         pub struct Functions { #(#fields),* }
+    }
+}
+
+/// The `LaneFunctions<N>` table: one field per function declared with a lane version.
+fn lane_functions_table() -> TokenStream {
+    let fields = DECLARATIONS.iter().filter_map(|d| {
+        let (field, ty, doc) = (Ident::new(d.name, Span::call_site()), d.lane_field_type()?, d.doc);
+        Some(quote!(#[doc = #doc] pub #field: #ty))
+    });
+    quote! {
+        /// The lane functions of one robot over `Lanes<N>`, as `spacearm_codegen::DECLARATIONS` declares them.
+        #[allow(clippy::type_complexity)]
+        pub struct LaneFunctions<const N: usize>
+        where
+            spacearm_core::lanes::LaneCount<N>: spacearm_core::lanes::SupportedLaneCount,
+        {
+            #(#fields),*
+        }
     }
 }
 
@@ -107,8 +144,10 @@ fn main() {
         modules.push(code.tokens);
     }
     let table = functions_table();
+    let lane_table = lane_functions_table();
     let tokens = quote! {
         #table
+        #lane_table
         #(#modules)*
         /// Every robot built in, in file-name order.
         pub static ROBOTS: &[GeneratedRobot] = &[#(#entries),*];

@@ -4,6 +4,11 @@
 //! the emitter marks the nodes they reach, writes one `let` per reached
 //! operation in graph order (children first), the sin/cos of one argument as
 //! one `sin_cos` call, then the stores. The result is built with `quote`.
+//!
+//! A function is emitted over `f64` or over `Lanes<N>` ([`Number`]): the same
+//! statements in the same order, only the spelling of values and calls
+//! differs, so each lane of the lane function computes exactly what the
+//! `f64` function computes.
 
 use std::fmt;
 
@@ -63,10 +68,85 @@ pub struct StoreBlock {
     pub stores: Vec<(TokenStream, Id)>,
 }
 
+/// The number type a function computes with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Number {
+    /// `f64`.
+    F64,
+    /// `spacearm_core::lanes::Lanes<N>`, generic over the lane count `N`
+    /// (spelled `Lanes`: the emitted module imports [`Number::lanes_use`]).
+    Lanes,
+}
+
+impl Number {
+    /// The import of the names that the lane functions use.
+    pub fn lanes_use() -> TokenStream {
+        quote!(
+            use spacearm_core::lanes::{LaneCount, Lanes, SupportedLaneCount};
+        )
+    }
+
+    /// The type's name in emitted code.
+    pub fn ty(self) -> TokenStream {
+        match self {
+            Number::F64 => quote!(f64),
+            Number::Lanes => quote!(Lanes<N>),
+        }
+    }
+
+    /// Generic parameters and bounds of a function over this type.
+    fn generics(self) -> (TokenStream, TokenStream) {
+        match self {
+            Number::F64 => (TokenStream::new(), TokenStream::new()),
+            Number::Lanes => (quote!(<const N: usize>), quote!(where LaneCount<N>: SupportedLaneCount)),
+        }
+    }
+
+    /// A constant.
+    fn constant(self, v: f64) -> TokenStream {
+        let lit = Literal::f64_unsuffixed(v.abs());
+        let lit = if v.is_sign_negative() {
+            quote!((-#lit))
+        } else {
+            quote!(#lit)
+        };
+        match self {
+            Number::F64 => lit,
+            Number::Lanes => quote!(Lanes::splat(#lit)),
+        }
+    }
+
+    /// `x y + z` as [`spacearm_core::scalar::mul_add`] (per lane).
+    fn mul_add(self, x: TokenStream, y: TokenStream, z: TokenStream) -> TokenStream {
+        match self {
+            Number::F64 => quote!(spacearm_core::scalar::mul_add(#x, #y, #z)),
+            Number::Lanes => quote!(Lanes::mul_add(#x, #y, #z)),
+        }
+    }
+
+    /// The fast sine and cosine of an array of values.
+    fn sin_cos_all(self) -> TokenStream {
+        match self {
+            Number::F64 => quote!(spacearm_core::trig::sin_cos),
+            Number::Lanes => quote!(spacearm_core::lanes::sin_cos),
+        }
+    }
+
+    /// The type whose `sin_cos`, `sin` and `cos` are the standard library's.
+    fn std_trig(self) -> TokenStream {
+        match self {
+            Number::F64 => quote!(f64),
+            Number::Lanes => quote!(Lanes),
+        }
+    }
+}
+
 /// One generated function.
 pub struct Function {
     pub name: Ident,
     pub doc: String,
+    /// What it computes with.
+    pub number: Number,
     /// Parameter list, e.g. `q: &[f64], m: &mut [f64]`.
     pub params: TokenStream,
     /// Checks at the top (length asserts that let LLVM drop bounds checks).
@@ -88,6 +168,7 @@ pub struct Emitted {
 /// node renames nothing emitted before it.
 struct Names<'a> {
     graph: &'a Graph,
+    number: Number,
     var: VarNames<'a>,
     /// Ordinal of each emitted operation node (`u32::MAX`: none).
     temps: Vec<u32>,
@@ -99,7 +180,7 @@ struct Names<'a> {
 
 impl<'a> Names<'a> {
     /// Numbers the live nodes of `graph` in graph (= emission) order.
-    fn new(graph: &'a Graph, live: &[bool], fused: Vec<bool>, var: VarNames<'a>) -> Self {
+    fn new(graph: &'a Graph, number: Number, live: &[bool], fused: Vec<bool>, var: VarNames<'a>) -> Self {
         let n = graph.nodes().len();
         let (mut temps, mut trig) = (vec![u32::MAX; n], vec![u32::MAX; n]);
         let (mut nt, mut ns) = (0, 0);
@@ -124,6 +205,7 @@ impl<'a> Names<'a> {
         }
         Names {
             graph,
+            number,
             var,
             temps,
             trig,
@@ -146,7 +228,7 @@ impl<'a> Names<'a> {
     /// How a node is referred to where it is used.
     fn operand(&self, id: Id) -> TokenStream {
         match self.graph.node(id) {
-            Node::Const(bits) => literal(f64::from_bits(bits)),
+            Node::Const(bits) => self.number.constant(f64::from_bits(bits)),
             Node::Var(k) => (self.var)(k),
             Node::Sin(a) => self.sin(a).into_token_stream(),
             Node::Cos(a) => self.cos(a).into_token_stream(),
@@ -160,7 +242,7 @@ pub fn emit(graph: &Graph, f: &Function, var: VarNames) -> Emitted {
     let roots: Vec<Id> = f.outputs.iter().flat_map(|b| b.stores.iter().map(|s| s.1)).collect();
     let live = reachable(graph, &roots);
     let fused = fused_products(graph, &live, &roots);
-    let names = Names::new(graph, &live, fused, var);
+    let names = Names::new(graph, f.number, &live, fused, var);
     let mut ops = OpCounts::default();
     let (mut lets, hoisted) = hoisted_trig(&names, &live, &mut ops);
     for (i, node) in graph.nodes().iter().enumerate() {
@@ -180,11 +262,13 @@ pub fn emit(graph: &Graph, f: &Function, var: VarNames) -> Emitted {
         quote!({ #setup #(#stores)* })
     });
     let (name, params, checks, doc) = (&f.name, &f.params, &f.checks, &f.doc);
-    let doc = format!("{doc}\n\nOperation count: {ops}.");
+    let per = if f.number == Number::Lanes { " per lane" } else { "" };
+    let doc = format!("{doc}\n\nOperation count{per}: {ops}.");
+    let (generics, bounds) = f.number.generics();
     let tokens = quote! {
         #[doc = #doc]
         #[allow(clippy::all, unused_parens, unused_variables, non_snake_case)]
-        pub fn #name(#params) {
+        pub fn #name #generics (#params) #bounds {
             #checks
             #(#lets)*
             #(#blocks)*
@@ -215,7 +299,8 @@ fn hoisted_trig(names: &Names, live: &[bool], ops: &mut OpCounts) -> (Vec<TokenS
     }
     ops.sin_cos += args.len();
     let inputs = args.iter().map(|a| names.operand(*a));
-    let mut stmts = vec![quote!(let (sin, cos) = spacearm_core::trig::sin_cos([#(#inputs),*]);)];
+    let sin_cos = names.number.sin_cos_all();
+    let mut stmts = vec![quote!(let (sin, cos) = #sin_cos([#(#inputs),*]);)];
     for (k, a) in args.iter().enumerate() {
         let (s, c, k) = (names.sin(*a), names.cos(*a), Literal::usize_unsuffixed(k));
         stmts.push(quote!(let #s = sin[#k]; let #c = cos[#k];));
@@ -277,15 +362,6 @@ fn children(n: Node) -> Vec<Id> {
 
 use quote::ToTokens;
 
-fn literal(v: f64) -> TokenStream {
-    let lit = Literal::f64_unsuffixed(v.abs());
-    if v.is_sign_negative() {
-        quote!((-#lit))
-    } else {
-        quote!(#lit)
-    }
-}
-
 /// `x y + z` with the product `p = x y` fused: `mul_add(x, y, z)`, or
 /// with `negate`, `mul_add(-x, y, z)` = `z - x y`.
 fn fused(names: &Names, p: Id, z: TokenStream, negate: bool, ops: &mut OpCounts) -> TokenStream {
@@ -295,7 +371,7 @@ fn fused(names: &Names, p: Id, z: TokenStream, negate: bool, ops: &mut OpCounts)
     ops.fmas += 1;
     let (x, y) = (names.operand(x), names.operand(y));
     let x = if negate { quote!(-#x) } else { x };
-    quote!(spacearm_core::scalar::mul_add(#x, #y, #z))
+    names.number.mul_add(x, y, z)
 }
 
 fn statement(names: &Names, id: Id, node: Node, live: &[bool], ops: &mut OpCounts) -> Option<TokenStream> {
@@ -338,7 +414,8 @@ fn statement(names: &Names, id: Id, node: Node, live: &[bool], ops: &mut OpCount
         }
         Node::Sin(a) | Node::Cos(a) => return sin_cos(names, id, a, live, ops),
     };
-    Some(quote!(let #t: f64 = #expr;))
+    let ty = names.number.ty();
+    Some(quote!(let #t: #ty = #expr;))
 }
 
 /// The live sine and cosine nodes of `arg`.
@@ -357,10 +434,11 @@ fn sin_cos(names: &Names, id: Id, arg: Id, live: &[bool], ops: &mut OpCounts) ->
     ops.sin_cos += 1;
     let x = names.operand(arg);
     let (s, c) = (names.sin(arg), names.cos(arg));
+    let std = names.number.std_trig();
     Some(match pair {
-        (Some(_), Some(_)) => quote!(let (#s, #c) = f64::sin_cos(#x);),
-        (Some(_), None) => quote!(let #s = f64::sin(#x);),
-        _ => quote!(let #c = f64::cos(#x);),
+        (Some(_), Some(_)) => quote!(let (#s, #c) = #std::sin_cos(#x);),
+        (Some(_), None) => quote!(let #s = #std::sin(#x);),
+        _ => quote!(let #c = #std::cos(#x);),
     })
 }
 

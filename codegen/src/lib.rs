@@ -5,7 +5,9 @@
 //! symbolic differentiation; [`expr::Sym`] is a scalar that records into it.
 //! The runtime's dynamics algorithms, written over `Scalar`, run once over
 //! `Sym`; [`emit`] turns the recorded graph into straight-line Rust with
-//! `quote`, checks it with `syn` and formats it with `prettyplease`.
+//! `quote`, checks it with `syn` and formats it with `prettyplease`. The
+//! functions declared with a lane version are emitted a second time over
+//! `spacearm_core::lanes::Lanes<N>`, into the robot's module `lanes`.
 
 pub mod declarations;
 pub mod emit;
@@ -17,15 +19,16 @@ use quote::quote;
 use spacearm_core::{Model, RobotDescription};
 
 pub use declarations::{DECLARATIONS, Declaration};
-pub use emit::OpCounts;
+pub use emit::{Number, OpCounts};
 
 /// The generated module of one robot.
 pub struct RobotCode {
     /// Module name (the robot's name).
     pub module: String,
-    /// `(function, operation counts)` in emission order.
+    /// `(function, operation counts)` of the `f64` functions in emission
+    /// order (a lane function counts the same per lane).
     pub ops: Vec<(String, OpCounts)>,
-    /// `pub mod <name> { ... }`.
+    /// `pub mod <name> { ... }`, with the lane functions in `pub mod lanes`.
     pub tokens: TokenStream,
 }
 
@@ -33,8 +36,11 @@ pub struct RobotCode {
 pub fn generate(desc: &RobotDescription, source: &str) -> RobotCode {
     let model = Model::new(desc);
     let functions = robot::functions(&model);
-    let ops = functions.iter().map(|f| (f.name.clone(), f.ops)).collect();
-    let bodies = functions.iter().map(|f| &f.tokens);
+    let (scalar, lanes): (Vec<_>, Vec<_>) = functions.iter().partition(|f| f.number == Number::F64);
+    let ops = scalar.iter().map(|f| (f.name.clone(), f.ops)).collect();
+    let bodies = scalar.iter().map(|f| &f.tokens);
+    let lane_bodies = lanes.iter().map(|f| &f.tokens);
+    let lanes_use = Number::lanes_use();
     let name = Ident::new(&desc.name, Span::call_site());
     let (robot, dof) = (&desc.name, model.dof());
     let doc = format!("Dynamics of `{robot}`, generated from {source}.");
@@ -46,6 +52,11 @@ pub fn generate(desc: &RobotDescription, source: &str) -> RobotCode {
             /// Number of joints.
             pub const DOF: usize = #dof;
             #(#bodies)*
+            /// The functions over `Lanes<N>`: N states at once, each lane bit for bit the `f64` function's result.
+            pub mod lanes {
+                #lanes_use
+                #(#lane_bodies)*
+            }
         }
     };
     RobotCode {

@@ -11,6 +11,9 @@
 //! the recorded recursive Newton-Euler bias, the cheapest route to the
 //! explicit model's C. `forward_dynamics` and `stage` factor the recorded M
 //! along the tree in the same graph, so M need not be stored between.
+//!
+//! The functions declared with a lane version are emitted a second time
+//! from the same graph over `Lanes<N>` ([`Number::Lanes`]).
 
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
@@ -22,7 +25,7 @@ use spacearm_core::dynamics::tree_factorization::{ROOT, factor_in_place, solve_i
 use spacearm_core::{Model, Scalar};
 
 use crate::declarations::declaration;
-use crate::emit::{Emitted, Function, OpCounts, StoreBlock, emit};
+use crate::emit::{Emitted, Function, Number, OpCounts, StoreBlock, emit};
 use crate::expr::{Graph, Id, Recording, Sym};
 
 /// The recorded quantities of one robot, as graph nodes.
@@ -101,21 +104,41 @@ fn record(model: &Model) -> Recorded {
 }
 
 /// The function of [`DECLARATIONS`](crate::declarations::DECLARATIONS)
-/// called `name` (for arm `a`, described as `which`, if it is one per arm),
-/// with its checks and outputs.
-fn declared(name: &str, arm: Option<(usize, &str)>, checks: TokenStream, outputs: Vec<StoreBlock>) -> Function {
+/// called `name` (for arm `a`, described as `which`, if it is one per arm)
+/// over `number`, with its checks and outputs.
+fn declared(
+    name: &str,
+    arm: Option<(usize, &str)>,
+    number: Number,
+    checks: TokenStream,
+    outputs: Vec<StoreBlock>,
+) -> Function {
     let d = declaration(name);
     let (name, doc) = match arm {
         Some((a, which)) => (format!("{name}_{a}"), format!("{} This one: {which}.", d.doc)),
         None => (name.to_string(), d.doc.to_string()),
     };
+    let params = match number {
+        Number::F64 => d.params(),
+        Number::Lanes => d
+            .lane_params()
+            .expect("only functions declared with lanes are emitted over lanes"),
+    };
     Function {
         name: ident(&name),
         doc,
-        params: d.params(),
+        number,
+        params,
         checks,
         outputs,
     }
+}
+
+/// The numbers a declared function is emitted over: `f64`, and lanes if it
+/// declares a lane version.
+fn numbers(name: &str) -> impl Iterator<Item = Number> {
+    let lanes = declaration(name).lanes.is_some();
+    [Number::F64].into_iter().chain(lanes.then_some(Number::Lanes))
 }
 
 fn ident(s: &str) -> Ident {
@@ -183,7 +206,8 @@ fn factor_pattern(parent: &[usize]) -> Vec<usize> {
     idx
 }
 
-/// The unrolled L^T D L factorisation of M along the tree, and its solve.
+/// The unrolled L^T D L factorisation of M along the tree, and its solve,
+/// over every number they are declared for.
 fn factorization_functions(model: &Model) -> Vec<GeneratedFunction> {
     let parent = velocity_parents(model);
     let nv = parent.len();
@@ -224,47 +248,71 @@ fn factorization_functions(model: &Model) -> Vec<GeneratedFunction> {
             })
             .collect()
     };
-    let factor = declared(
-        "factor_mass_matrix",
-        None,
-        quote!(assert_eq!(m.len(), #nn); assert_eq!(l.len(), #nn);),
-        vec![StoreBlock {
-            setup: quote!(let o = l;),
-            stores: stores(&factors, &pattern),
-        }],
-    );
+    let factor = |number| {
+        declared(
+            "factor_mass_matrix",
+            None,
+            number,
+            quote!(assert_eq!(m.len(), #nn); assert_eq!(l.len(), #nn);),
+            vec![StoreBlock {
+                setup: quote!(let o = l;),
+                stores: stores(&factors, &pattern),
+            }],
+        )
+    };
     let x_ids: Vec<Id> = x.iter().map(|s| s.0).collect();
-    let solve = declared(
-        "solve_mass_matrix",
-        None,
-        quote!(assert_eq!(l.len(), #nn); let b: [f64; #nvt] = (&*x).try_into().expect("x has nv values");),
-        vec![StoreBlock {
-            setup: quote!(let o = x;),
-            stores: stores(&x_ids, &(0..nv).collect::<Vec<_>>()),
-        }],
-    );
+    let solve = |number: Number| {
+        let ty = number.ty();
+        declared(
+            "solve_mass_matrix",
+            None,
+            number,
+            quote!(assert_eq!(l.len(), #nn); let b: [#ty; #nvt] = (&*x).try_into().expect("x has nv values");),
+            vec![StoreBlock {
+                setup: quote!(let o = x;),
+                stores: stores(&x_ids, &(0..nv).collect::<Vec<_>>()),
+            }],
+        )
+    };
     let mut out = Vec::new();
-    for (f, var) in [(factor, &from_m as VarFn), (solve, &from_l as VarFn)] {
-        let Emitted { tokens, ops } = emit(&graph, &f, var);
-        out.push(GeneratedFunction {
-            name: f.name.to_string(),
-            ops,
-            tokens,
-        });
+    for (name, make, var) in [
+        ("factor_mass_matrix", &factor as MakeFn, &from_m as VarFn),
+        ("solve_mass_matrix", &solve as MakeFn, &from_l as VarFn),
+    ] {
+        for number in numbers(name) {
+            out.push(GeneratedFunction::emit(&graph, &make(number), var));
+        }
     }
     out
 }
+
+/// Builds a declared function over a number.
+type MakeFn<'a> = &'a dyn Fn(Number) -> Function;
 
 type VarFn<'a> = &'a dyn Fn(u32) -> TokenStream;
 
 /// One generated function with its name and operation counts.
 pub struct GeneratedFunction {
     pub name: String,
+    pub number: Number,
     pub ops: OpCounts,
     pub tokens: TokenStream,
 }
 
-/// Every generated function of `model`.
+impl GeneratedFunction {
+    fn emit(graph: &Graph, f: &Function, var: VarFn) -> Self {
+        let Emitted { tokens, ops } = emit(graph, f, var);
+        GeneratedFunction {
+            name: f.name.to_string(),
+            number: f.number,
+            ops,
+            tokens,
+        }
+    }
+}
+
+/// Every generated function of `model`, in declaration order, each over
+/// `f64` and, if it has a lane version, then over lanes.
 pub fn functions(model: &Model) -> Vec<GeneratedFunction> {
     let r = record(model);
     let n = model.dof();
@@ -288,137 +336,137 @@ pub fn functions(model: &Model) -> Vec<GeneratedFunction> {
     let q_check = quote!(assert_eq!(q.len(), #nq, "q has {} joints", #nq););
     let eta_check = quote!(assert_eq!(eta.len(), #nvt, "eta has 6 + {} values", #nq););
     let mut out = Vec::new();
-    let mut push = |name: &str, f: Function| {
-        let Emitted { tokens, ops } = emit(&r.graph, &f, &var);
-        out.push(GeneratedFunction {
-            name: name.to_string(),
-            ops,
-            tokens,
-        });
+    let mut push = |name: &str, make: MakeFn| {
+        for number in numbers(name) {
+            out.push(GeneratedFunction::emit(&r.graph, &make(number), &var));
+        }
     };
     let o = quote!(o);
-    push(
-        "mass_matrix",
+    push("mass_matrix", &|number| {
         declared(
             "mass_matrix",
             None,
+            number,
             quote!(#q_check assert_eq!(m.len(), #nn);),
             vec![StoreBlock {
                 setup: quote!(let o = m;),
                 stores: symmetric_stores(&r.graph, nv, &r.m, &o, Zeros::Stored),
             }],
-        ),
-    );
+        )
+    });
     for (a, arm) in model.arms.iter().enumerate() {
-        let name = format!("mass_matrix_derivatives_{a}");
-        let blocks = arm
-            .joints
-            .clone()
-            .enumerate()
-            .map(|(local, k)| {
-                let local = index(local);
-                StoreBlock {
-                    setup: quote!(let o = dm[#local].as_mut_slice(); assert_eq!(o.len(), #nn); o.fill(0.0);),
-                    stores: symmetric_stores(&r.graph, nv, &r.dm[k], &o, Zeros::Filled),
-                }
-            })
-            .collect();
+        let blocks = || {
+            arm.joints
+                .clone()
+                .enumerate()
+                .map(|(local, k)| {
+                    let local = index(local);
+                    StoreBlock {
+                        setup: quote!(let o = dm[#local].as_mut_slice(); assert_eq!(o.len(), #nn); o.fill(0.0);),
+                        stores: symmetric_stores(&r.graph, nv, &r.dm[k], &o, Zeros::Filled),
+                    }
+                })
+                .collect()
+        };
         let count = index(arm.joints.len());
-        push(
-            &name,
+        let which = format!("arm `{}`: q[{}..{}]", arm.name, arm.joints.start, arm.joints.end);
+        push("mass_matrix_derivatives", &|number| {
             declared(
                 "mass_matrix_derivatives",
-                Some((
-                    a,
-                    &format!("arm `{}`: q[{}..{}]", arm.name, arm.joints.start, arm.joints.end),
-                )),
+                Some((a, &which)),
+                number,
                 quote!(#q_check assert_eq!(dm.len(), #count);),
-                blocks,
-            ),
-        );
+                blocks(),
+            )
+        });
     }
-    push(
-        "bias",
+    push("bias", &|number| {
         declared(
             "bias",
             None,
+            number,
             quote!(#q_check #eta_check assert_eq!(c.len(), #nvt);),
             vec![StoreBlock {
                 setup: quote!(let o = c;),
                 stores: dense_stores(&r.c, &o),
             }],
-        ),
-    );
+        )
+    });
     let arms = index(model.arms.len());
-    let jac_blocks = jacobian_blocks(&r, quote!(jac));
-    push(
-        "tip_jacobians",
+    push("tip_jacobians", &|number| {
         declared(
             "tip_jacobians",
             None,
+            number,
             quote!(#q_check assert_eq!(jac.len(), #arms);),
-            jac_blocks,
-        ),
-    );
-    let pose_blocks = pose_blocks(&r, quote!(poses));
-    push(
-        "tip_poses",
+            jacobian_blocks(&r, quote!(jac)),
+        )
+    });
+    push("tip_poses", &|number| {
         declared(
             "tip_poses",
             None,
+            number,
             quote!(#q_check assert_eq!(poses.len(), #arms);),
-            pose_blocks,
-        ),
-    );
-    let acc_blocks = r
-        .bias_acc
-        .iter()
-        .enumerate()
-        .map(|(a, ids)| {
-            let a = index(a);
-            StoreBlock {
-                setup: quote!(let o = &mut acc[#a];),
-                stores: dense_stores(ids, &o),
-            }
-        })
-        .collect();
-    push(
-        "tip_bias_accelerations",
+            pose_blocks(&r, quote!(poses)),
+        )
+    });
+    let acc_blocks = || {
+        r.bias_acc
+            .iter()
+            .enumerate()
+            .map(|(a, ids)| {
+                let a = index(a);
+                StoreBlock {
+                    setup: quote!(let o = &mut acc[#a];),
+                    stores: dense_stores(ids, &o),
+                }
+            })
+            .collect()
+    };
+    push("tip_bias_accelerations", &|number| {
         declared(
             "tip_bias_accelerations",
             None,
+            number,
             quote!(#q_check #eta_check assert_eq!(acc.len(), #arms);),
-            acc_blocks,
-        ),
-    );
-    push("stage", stage_function(model, &r, &q_check, &eta_check));
-    push(
-        "forward_dynamics",
+            acc_blocks(),
+        )
+    });
+    push("stage", &|number| {
+        stage_function(model, &r, number, &q_check, &eta_check)
+    });
+    let pattern = factor_pattern(&velocity_parents(model));
+    push("forward_dynamics", &|number| {
         declared(
             "forward_dynamics",
             None,
+            number,
             quote!(#q_check #eta_check assert_eq!(force.len(), #nvt); assert_eq!(acc.len(), #nvt);),
             vec![
-                factor_block(
-                    &r,
-                    &factor_pattern(&velocity_parents(model)),
-                    quote!(let o = l; assert_eq!(o.len(), #nn);),
-                ),
+                factor_block(&r, &pattern, quote!(let o = l; assert_eq!(o.len(), #nn);)),
                 StoreBlock {
                     setup: quote!(let o = acc;),
                     stores: dense_stores(&r.acc, &o),
                 },
             ],
-        ),
-    );
+        )
+    });
     out.extend(factorization_functions(model));
     out
 }
 
 /// The fused stage function: M, its factors, C, the tip Jacobians and the
 /// tip poses in one pass over the shared graph (one sin/cos call, the
-/// kinematics once).
-fn stage_function(model: &Model, r: &Recorded, q_check: &TokenStream, eta_check: &TokenStream) -> Function {
+/// kinematics once). Its output is a `StageOut` over `f64` and a
+/// `LaneStage` over lanes, which spell the factor buffer differently.
+fn stage_function(
+    model: &Model,
+    r: &Recorded,
+    number: Number,
+    q_check: &TokenStream,
+    eta_check: &TokenStream,
+) -> Function {
     let nv = model.nv();
     let (arms, nn, nvt) = (index(model.arms.len()), index(nv * nv), index(nv));
     let o = quote!(o);
@@ -431,7 +479,10 @@ fn stage_function(model: &Model, r: &Recorded, q_check: &TokenStream, eta_check:
         factor_block(
             r,
             &pattern,
-            quote!(let o = out.factors.factors_mut(); assert_eq!(o.len(), #nn);),
+            match number {
+                Number::F64 => quote!(let o = out.factors.factors_mut(); assert_eq!(o.len(), #nn);),
+                Number::Lanes => quote!(let o = out.factors.as_mut_slice(); assert_eq!(o.len(), #nn);),
+            },
         ),
         StoreBlock {
             setup: quote!(let o = out.c.as_mut_slice(); assert_eq!(o.len(), #nvt);),
@@ -443,6 +494,7 @@ fn stage_function(model: &Model, r: &Recorded, q_check: &TokenStream, eta_check:
     declared(
         "stage",
         None,
+        number,
         quote!(#q_check #eta_check assert_eq!(out.jacobians.len(), #arms); assert_eq!(out.tip_poses.len(), #arms);),
         outputs,
     )

@@ -6,11 +6,19 @@
 //! `spacearm_codegen::DECLARATIONS` (the build script emits the
 //! [`Functions`] table from it) and use it below. [`GeneratedDynamics::new`] refuses a description that differs
 //! from the one the code was generated from.
+//!
+//! Each robot also has lane functions over `Lanes<4>` and `Lanes<8>` (N
+//! states at once, each lane bit for bit the `f64` function):
+//! [`GeneratedRobot::lanes`] or [`find_lanes`] look them up.
 
 use spacearm_core::dynamics::kinematics::Pose;
 use spacearm_core::dynamics::tree_factorization::{TreeFactorization, velocity_parents};
 use spacearm_core::dynamics::{StageOut, stage_in_parts};
+use spacearm_core::lanes::{LaneCount, SupportedLaneCount};
 use spacearm_core::nalgebra::{DMatrix, DVector};
+
+/// The lane scalar and outputs the lane functions take.
+pub use spacearm_core::lanes;
 use spacearm_core::{Dynamics, ForwardDynamics, Model, RobotDescription, TipJacobian};
 
 include!(concat!(env!("OUT_DIR"), "/robots.rs"));
@@ -23,6 +31,22 @@ pub struct GeneratedRobot {
     /// The description's text at build time.
     pub yaml: &'static str,
     pub functions: Functions,
+    /// The lane functions over 4 lanes (see [`GeneratedRobot::lanes`]).
+    pub lanes4: LaneFunctions<4>,
+    /// The lane functions over 8 lanes.
+    pub lanes8: LaneFunctions<8>,
+}
+
+impl GeneratedRobot {
+    /// The lane functions over `N` lanes (4 or 8; `None` for a lane count
+    /// not built in).
+    pub fn lanes<const N: usize>(&'static self) -> Option<&'static LaneFunctions<N>>
+    where
+        LaneCount<N>: SupportedLaneCount,
+    {
+        let tables: [&'static dyn std::any::Any; 2] = [&self.lanes4, &self.lanes8];
+        tables.into_iter().find_map(|t| t.downcast_ref())
+    }
 }
 
 /// Why generated code cannot serve a description.
@@ -41,6 +65,14 @@ pub enum NotBuiltIn {
 /// The built-in robot called `name`.
 pub fn find(name: &str) -> Option<&'static GeneratedRobot> {
     ROBOTS.iter().find(|r| r.name == name)
+}
+
+/// The lane functions over `N` lanes of the built-in robot called `name`.
+pub fn find_lanes<const N: usize>(name: &str) -> Option<&'static LaneFunctions<N>>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    find(name)?.lanes()
 }
 
 /// Generated dynamics of one robot.

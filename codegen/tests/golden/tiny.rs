@@ -2057,4 +2057,1824 @@ Operation count: 0 add, 8 mul, 56 fma, 0 div, 0 neg, 0 sin_cos (120 flops).*/
             o[7] = t63;
         }
     }
+    /// The functions over `Lanes<N>`: N states at once, each lane bit for bit the `f64` function's result.
+    pub mod lanes {
+        use spacearm_core::lanes::{LaneCount, Lanes, SupportedLaneCount};
+        /**Writes M(q) (column-major, both triangles) into `m`.
+
+Operation count per lane: 20 add, 22 mul, 9 fma, 0 div, 8 neg, 2 sin_cos (60 flops).*/
+        #[allow(clippy::all, unused_parens, unused_variables, non_snake_case)]
+        pub fn mass_matrix<const N: usize>(
+            q: &[spacearm_core::lanes::Lanes<N>],
+            m: &mut [spacearm_core::lanes::Lanes<N>],
+        )
+        where
+            LaneCount<N>: SupportedLaneCount,
+        {
+            assert_eq!(q.len(), 2, "q has {} joints", 2);
+            assert_eq!(m.len(), 64);
+            let (sin, cos) = spacearm_core::lanes::sin_cos([q[0], q[1]]);
+            let s0 = sin[0];
+            let c0 = cos[0];
+            let s1 = sin[1];
+            let c1 = cos[1];
+            let t0: Lanes<N> = s1 * s1;
+            let t1: Lanes<N> = Lanes::mul_add(c1, c1, -t0);
+            let t2: Lanes<N> = s1 * c1;
+            let t3: Lanes<N> = t1 * Lanes::splat(0.053750000000000006);
+            let t4: Lanes<N> = c1 * Lanes::splat(0.44999999999999996);
+            let t5: Lanes<N> = s1 * Lanes::splat(0.44999999999999996);
+            let t6: Lanes<N> = Lanes::splat(0.06375) - t3;
+            let t7: Lanes<N> = Lanes::splat(0.06375) + t3;
+            let t8: Lanes<N> = -t5;
+            let t9: Lanes<N> = t4 + Lanes::splat(1.2000000000000002);
+            let t10: Lanes<N> = Lanes::mul_add(
+                t4,
+                Lanes::splat(0.8),
+                Lanes::splat(0.4800000000000001),
+            );
+            let t11: Lanes<N> = Lanes::splat(0.11750000000000001) + t10;
+            let t12: Lanes<N> = t7 + t10;
+            let t13: Lanes<N> = Lanes::splat(0.4) * t5;
+            let t14: Lanes<N> = Lanes::mul_add(
+                t2,
+                Lanes::splat(0.10750000000000001),
+                t13,
+            );
+            let t15: Lanes<N> = Lanes::splat(1.0) + t9;
+            let t16: Lanes<N> = Lanes::splat(0.01) + t6;
+            let t17: Lanes<N> = Lanes::splat(0.30000000000000004) + t11;
+            let t18: Lanes<N> = Lanes::splat(0.30000000000000004) + t12;
+            let t19: Lanes<N> = s0 * s0;
+            let t20: Lanes<N> = Lanes::mul_add(c0, c0, -t19);
+            let t21: Lanes<N> = s0 * c0;
+            let t22: Lanes<N> = Lanes::splat(2.0) * t21;
+            let t23: Lanes<N> = t16 + t17;
+            let t24: Lanes<N> = Lanes::splat(0.5) * t23;
+            let t25: Lanes<N> = t16 - t17;
+            let t26: Lanes<N> = Lanes::splat(0.5) * t25;
+            let t27: Lanes<N> = t20 * t26;
+            let t28: Lanes<N> = c0 * t14;
+            let t29: Lanes<N> = s0 * t14;
+            let t30: Lanes<N> = c0 * t15;
+            let t31: Lanes<N> = s0 * t15;
+            let t32: Lanes<N> = t24 + t27;
+            let t33: Lanes<N> = t24 - t27;
+            let t34: Lanes<N> = t30 + Lanes::splat(4.0);
+            let t35: Lanes<N> = Lanes::splat(2.0) + t30;
+            let t36: Lanes<N> = t33 + t35;
+            let t37: Lanes<N> = t18 + t35;
+            let t38: Lanes<N> = Lanes::splat(0.5) * t31;
+            let t39: Lanes<N> = Lanes::mul_add(t22, t26, -t38);
+            let t40: Lanes<N> = Lanes::mul_add(Lanes::splat(0.5), t5, t28);
+            let t41: Lanes<N> = Lanes::splat(10.0) + t32;
+            let t42: Lanes<N> = Lanes::splat(12.0) + t36;
+            let t43: Lanes<N> = Lanes::splat(11.0) + t37;
+            let t44: Lanes<N> = -t31;
+            let t45: Lanes<N> = -t34;
+            let t46: Lanes<N> = Lanes::mul_add(Lanes::splat(0.5), t30, t18);
+            let t47: Lanes<N> = -t4;
+            let t48: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.4),
+                t4,
+                Lanes::splat(0.11750000000000001),
+            );
+            let t49: Lanes<N> = c0 * t5;
+            let t50: Lanes<N> = -t49;
+            let t51: Lanes<N> = s0 * t5;
+            let t52: Lanes<N> = -t51;
+            let t53: Lanes<N> = s0 * t48;
+            let t54: Lanes<N> = -t53;
+            let t55: Lanes<N> = Lanes::splat(0.5) * t4;
+            let t56: Lanes<N> = Lanes::splat(0.5) * t51;
+            let t57: Lanes<N> = -t56;
+            let t58: Lanes<N> = Lanes::mul_add(c0, t48, t55);
+            {
+                let o = m;
+                o[0] = Lanes::splat(108.0);
+                o[8] = Lanes::splat(0.0);
+                o[1] = Lanes::splat(0.0);
+                o[9] = Lanes::splat(108.0);
+                o[16] = Lanes::splat(0.0);
+                o[2] = Lanes::splat(0.0);
+                o[17] = Lanes::splat(0.0);
+                o[10] = Lanes::splat(0.0);
+                o[18] = Lanes::splat(108.0);
+                o[24] = Lanes::splat(0.0);
+                o[3] = Lanes::splat(0.0);
+                o[25] = t5;
+                o[11] = t5;
+                o[26] = t31;
+                o[19] = t31;
+                o[27] = t41;
+                o[32] = t8;
+                o[4] = t8;
+                o[33] = Lanes::splat(0.0);
+                o[12] = Lanes::splat(0.0);
+                o[34] = t45;
+                o[20] = t45;
+                o[35] = t39;
+                o[28] = t39;
+                o[36] = t42;
+                o[40] = t44;
+                o[5] = t44;
+                o[41] = t34;
+                o[13] = t34;
+                o[42] = Lanes::splat(0.0);
+                o[21] = Lanes::splat(0.0);
+                o[43] = t40;
+                o[29] = t40;
+                o[44] = t29;
+                o[37] = t29;
+                o[45] = t43;
+                o[48] = t44;
+                o[6] = t44;
+                o[49] = t30;
+                o[14] = t30;
+                o[50] = Lanes::splat(0.0);
+                o[22] = Lanes::splat(0.0);
+                o[51] = t28;
+                o[30] = t28;
+                o[52] = t29;
+                o[38] = t29;
+                o[53] = t46;
+                o[46] = t46;
+                o[54] = t18;
+                o[56] = t50;
+                o[7] = t50;
+                o[57] = t52;
+                o[15] = t52;
+                o[58] = t47;
+                o[23] = t47;
+                o[59] = t54;
+                o[31] = t54;
+                o[60] = t58;
+                o[39] = t58;
+                o[61] = t57;
+                o[47] = t57;
+                o[62] = Lanes::splat(0.0);
+                o[55] = Lanes::splat(0.0);
+                o[63] = Lanes::splat(0.11750000000000001);
+            }
+        }
+        /**Writes C(q, eta) into `c` (recursive Newton-Euler, equal to the explicit model's C).
+
+Operation count per lane: 31 add, 71 mul, 74 fma, 0 div, 0 neg, 2 sin_cos (250 flops).*/
+        #[allow(clippy::all, unused_parens, unused_variables, non_snake_case)]
+        pub fn bias<const N: usize>(
+            q: &[spacearm_core::lanes::Lanes<N>],
+            eta: &[spacearm_core::lanes::Lanes<N>],
+            c: &mut [spacearm_core::lanes::Lanes<N>],
+        )
+        where
+            LaneCount<N>: SupportedLaneCount,
+        {
+            assert_eq!(q.len(), 2, "q has {} joints", 2);
+            assert_eq!(eta.len(), 8, "eta has 6 + {} values", 2);
+            assert_eq!(c.len(), 8);
+            let (sin, cos) = spacearm_core::lanes::sin_cos([q[0], q[1]]);
+            let s0 = sin[0];
+            let c0 = cos[0];
+            let s1 = sin[1];
+            let c1 = cos[1];
+            let t0: Lanes<N> = eta[4] * Lanes::splat(0.5);
+            let t1: Lanes<N> = Lanes::mul_add(eta[5], Lanes::splat(0.5), eta[1]);
+            let t2: Lanes<N> = eta[2] - t0;
+            let t3: Lanes<N> = s0 * t1;
+            let t4: Lanes<N> = Lanes::mul_add(eta[0], c0, t3);
+            let t5: Lanes<N> = eta[0] * s0;
+            let t6: Lanes<N> = Lanes::mul_add(c0, t1, -t5);
+            let t7: Lanes<N> = eta[4] * s0;
+            let t8: Lanes<N> = Lanes::mul_add(eta[3], c0, t7);
+            let t9: Lanes<N> = eta[3] * s0;
+            let t10: Lanes<N> = Lanes::mul_add(eta[4], c0, -t9);
+            let t11: Lanes<N> = eta[6] * t6;
+            let t12: Lanes<N> = eta[6] * t4;
+            let t13: Lanes<N> = eta[6] * t10;
+            let t14: Lanes<N> = eta[6] * t8;
+            let t15: Lanes<N> = eta[5] + eta[6];
+            let t16: Lanes<N> = Lanes::splat(5.0) * t4;
+            let t17: Lanes<N> = Lanes::mul_add(Lanes::splat(5.0), t6, t15);
+            let t18: Lanes<N> = Lanes::mul_add(Lanes::splat(5.0), t2, -t10);
+            let t19: Lanes<N> = t0 - eta[2];
+            let t20: Lanes<N> = Lanes::splat(0.01) * t8;
+            let t21: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.30000000000000004),
+                t10,
+                t19,
+            );
+            let t22: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.30000000000000004),
+                t15,
+                t6,
+            );
+            let t23: Lanes<N> = t15 * t17;
+            let t24: Lanes<N> = Lanes::mul_add(t10, t18, -t23);
+            let t25: Lanes<N> = t8 * t18;
+            let t26: Lanes<N> = Lanes::mul_add(t15, t16, -t25);
+            let t27: Lanes<N> = t10 * t16;
+            let t28: Lanes<N> = Lanes::mul_add(t8, t17, -t27);
+            let t29: Lanes<N> = t15 * t21;
+            let t30: Lanes<N> = Lanes::mul_add(t10, t22, -t29);
+            let t31: Lanes<N> = t8 * t22;
+            let t32: Lanes<N> = Lanes::mul_add(t15, t20, -t31);
+            let t33: Lanes<N> = t10 * t20;
+            let t34: Lanes<N> = Lanes::mul_add(t8, t21, -t33);
+            let t35: Lanes<N> = t2 * t17;
+            let t36: Lanes<N> = Lanes::mul_add(t6, t18, -t35);
+            let t37: Lanes<N> = t4 * t18;
+            let t38: Lanes<N> = Lanes::mul_add(t2, t16, -t37);
+            let t39: Lanes<N> = t6 * t16;
+            let t40: Lanes<N> = Lanes::mul_add(t4, t17, -t39);
+            let t41: Lanes<N> = t30 + t36;
+            let t42: Lanes<N> = t32 + t38;
+            let t43: Lanes<N> = t34 + t40;
+            let t44: Lanes<N> = Lanes::mul_add(Lanes::splat(5.0), t11, t24);
+            let t45: Lanes<N> = Lanes::mul_add(-Lanes::splat(5.0), t12, t26);
+            let t46: Lanes<N> = t14 + t28;
+            let t47: Lanes<N> = Lanes::mul_add(Lanes::splat(0.01), t13, t41);
+            let t48: Lanes<N> = Lanes::mul_add(
+                -Lanes::splat(0.30000000000000004),
+                t14,
+                t42,
+            );
+            let t49: Lanes<N> = t43 - t12;
+            let t50: Lanes<N> = Lanes::mul_add(Lanes::splat(0.4), t15, t6);
+            let t51: Lanes<N> = Lanes::mul_add(Lanes::splat(0.4), t10, -t2);
+            let t52: Lanes<N> = s1 * t51;
+            let t53: Lanes<N> = Lanes::mul_add(c1, t4, t52);
+            let t54: Lanes<N> = s1 * t4;
+            let t55: Lanes<N> = Lanes::mul_add(c1, t51, -t54);
+            let t56: Lanes<N> = s1 * t15;
+            let t57: Lanes<N> = Lanes::mul_add(c1, t8, -t56);
+            let t58: Lanes<N> = s1 * t8;
+            let t59: Lanes<N> = Lanes::mul_add(c1, t15, t58);
+            let t60: Lanes<N> = eta[7] * t59;
+            let t61: Lanes<N> = eta[7] + t10;
+            let t62: Lanes<N> = Lanes::splat(0.4) * t14;
+            let t63: Lanes<N> = s1 * t62;
+            let t64: Lanes<N> = Lanes::mul_add(c1, t11, -t63);
+            let t65: Lanes<N> = s1 * t11;
+            let t66: Lanes<N> = Lanes::mul_add(c1, t62, t65);
+            let t67: Lanes<N> = s1 * t13;
+            let t68: Lanes<N> = Lanes::mul_add(eta[7], t55, t64);
+            let t69: Lanes<N> = Lanes::mul_add(eta[7], t53, t66);
+            let t70: Lanes<N> = Lanes::mul_add(c1, t13, -t60);
+            let t71: Lanes<N> = Lanes::mul_add(eta[7], t57, t67);
+            let t72: Lanes<N> = Lanes::splat(3.0) * t53;
+            let t73: Lanes<N> = Lanes::splat(0.44999999999999996) * t61;
+            let t74: Lanes<N> = Lanes::splat(0.44999999999999996) * t59;
+            let t75: Lanes<N> = Lanes::mul_add(Lanes::splat(3.0), t55, t73);
+            let t76: Lanes<N> = Lanes::mul_add(Lanes::splat(3.0), t50, t74);
+            let t77: Lanes<N> = Lanes::splat(0.01) * t57;
+            let t78: Lanes<N> = Lanes::splat(0.11750000000000001) * t59;
+            let t79: Lanes<N> = Lanes::splat(0.11750000000000001) * t61;
+            let t80: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.44999999999999996),
+                t50,
+                t78,
+            );
+            let t81: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.44999999999999996),
+                t55,
+                t79,
+            );
+            let t82: Lanes<N> = t61 * t75;
+            let t83: Lanes<N> = Lanes::mul_add(t59, t76, t82);
+            let t84: Lanes<N> = t57 * t76;
+            let t85: Lanes<N> = Lanes::mul_add(t61, t72, -t84);
+            let t86: Lanes<N> = t59 * t72;
+            let t87: Lanes<N> = Lanes::mul_add(t57, t75, t86);
+            let t88: Lanes<N> = t59 * t81;
+            let t89: Lanes<N> = Lanes::mul_add(t61, t80, -t88);
+            let t90: Lanes<N> = t57 * t81;
+            let t91: Lanes<N> = Lanes::mul_add(t61, t77, -t90);
+            let t92: Lanes<N> = t57 * t80;
+            let t93: Lanes<N> = Lanes::mul_add(t59, t77, -t92);
+            let t94: Lanes<N> = t50 * t75;
+            let t95: Lanes<N> = Lanes::mul_add(t55, t76, -t94);
+            let t96: Lanes<N> = t53 * t76;
+            let t97: Lanes<N> = Lanes::mul_add(t50, t72, -t96);
+            let t98: Lanes<N> = t55 * t72;
+            let t99: Lanes<N> = Lanes::mul_add(t53, t75, -t98);
+            let t100: Lanes<N> = t89 + t95;
+            let t101: Lanes<N> = t91 + t97;
+            let t102: Lanes<N> = t93 + t99;
+            let t103: Lanes<N> = Lanes::splat(3.0) * t12;
+            let t104: Lanes<N> = Lanes::splat(0.44999999999999996) * t14;
+            let t105: Lanes<N> = Lanes::mul_add(Lanes::splat(3.0), t69, t104);
+            let t106: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.44999999999999996),
+                t71,
+                -t103,
+            );
+            let t107: Lanes<N> = Lanes::splat(0.11750000000000001) * t71;
+            let t108: Lanes<N> = Lanes::splat(0.11750000000000001) * t14;
+            let t109: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.44999999999999996),
+                t12,
+                -t107,
+            );
+            let t110: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.44999999999999996),
+                t69,
+                t108,
+            );
+            let t111: Lanes<N> = Lanes::mul_add(Lanes::splat(3.0), t68, -t83);
+            let t112: Lanes<N> = t85 - t105;
+            let t113: Lanes<N> = t87 + t106;
+            let t114: Lanes<N> = Lanes::mul_add(Lanes::splat(0.01), t70, t100);
+            let t115: Lanes<N> = t101 + t109;
+            let t116: Lanes<N> = t102 - t110;
+            let t117: Lanes<N> = eta[0] * Lanes::splat(100.0);
+            let t118: Lanes<N> = eta[1] * Lanes::splat(100.0);
+            let t119: Lanes<N> = eta[2] * Lanes::splat(100.0);
+            let t120: Lanes<N> = eta[3] * Lanes::splat(10.0);
+            let t121: Lanes<N> = eta[4] * Lanes::splat(12.0);
+            let t122: Lanes<N> = eta[5] * Lanes::splat(11.0);
+            let t123: Lanes<N> = eta[5] * t118;
+            let t124: Lanes<N> = Lanes::mul_add(eta[4], t119, -t123);
+            let t125: Lanes<N> = eta[3] * t119;
+            let t126: Lanes<N> = Lanes::mul_add(eta[5], t117, -t125);
+            let t127: Lanes<N> = eta[4] * t117;
+            let t128: Lanes<N> = Lanes::mul_add(eta[3], t118, -t127);
+            let t129: Lanes<N> = eta[5] * t121;
+            let t130: Lanes<N> = Lanes::mul_add(eta[4], t122, -t129);
+            let t131: Lanes<N> = eta[3] * t122;
+            let t132: Lanes<N> = Lanes::mul_add(eta[5], t120, -t131);
+            let t133: Lanes<N> = eta[4] * t120;
+            let t134: Lanes<N> = Lanes::mul_add(eta[3], t121, -t133);
+            let t135: Lanes<N> = eta[2] * t118;
+            let t136: Lanes<N> = Lanes::mul_add(eta[1], t119, -t135);
+            let t137: Lanes<N> = eta[0] * t119;
+            let t138: Lanes<N> = Lanes::mul_add(eta[2], t117, -t137);
+            let t139: Lanes<N> = eta[1] * t117;
+            let t140: Lanes<N> = Lanes::mul_add(eta[0], t118, -t139);
+            let t141: Lanes<N> = t130 + t136;
+            let t142: Lanes<N> = t132 + t138;
+            let t143: Lanes<N> = t134 + t140;
+            let t144: Lanes<N> = s1 * t112;
+            let t145: Lanes<N> = Lanes::mul_add(c1, t111, -t144);
+            let t146: Lanes<N> = c1 * t112;
+            let t147: Lanes<N> = Lanes::mul_add(s1, t111, t146);
+            let t148: Lanes<N> = s1 * t115;
+            let t149: Lanes<N> = Lanes::mul_add(c1, t114, -t148);
+            let t150: Lanes<N> = c1 * t115;
+            let t151: Lanes<N> = Lanes::mul_add(s1, t114, t150);
+            let t152: Lanes<N> = Lanes::mul_add(Lanes::splat(0.4), t147, t116);
+            let t153: Lanes<N> = Lanes::mul_add(Lanes::splat(0.4), t113, -t151);
+            let t154: Lanes<N> = t44 + t145;
+            let t155: Lanes<N> = t45 + t113;
+            let t156: Lanes<N> = t46 - t147;
+            let t157: Lanes<N> = t47 + t149;
+            let t158: Lanes<N> = t48 + t152;
+            let t159: Lanes<N> = t49 + t153;
+            let t160: Lanes<N> = s0 * t155;
+            let t161: Lanes<N> = Lanes::mul_add(c0, t154, -t160);
+            let t162: Lanes<N> = c0 * t155;
+            let t163: Lanes<N> = Lanes::mul_add(s0, t154, t162);
+            let t164: Lanes<N> = s0 * t158;
+            let t165: Lanes<N> = Lanes::mul_add(c0, t157, -t164);
+            let t166: Lanes<N> = c0 * t158;
+            let t167: Lanes<N> = Lanes::mul_add(s0, t157, t166);
+            let t168: Lanes<N> = Lanes::mul_add(-Lanes::splat(0.5), t156, t167);
+            let t169: Lanes<N> = Lanes::mul_add(Lanes::splat(0.5), t163, t159);
+            let t170: Lanes<N> = t124 + t161;
+            let t171: Lanes<N> = t126 + t163;
+            let t172: Lanes<N> = t128 + t156;
+            let t173: Lanes<N> = t141 + t165;
+            let t174: Lanes<N> = t142 + t168;
+            let t175: Lanes<N> = t143 + t169;
+            {
+                let o = c;
+                o[0] = t170;
+                o[1] = t171;
+                o[2] = t172;
+                o[3] = t173;
+                o[4] = t174;
+                o[5] = t175;
+                o[6] = t159;
+                o[7] = t116;
+            }
+        }
+        /**Writes M (both triangles), its tree factors (the layout of `TreeFactorization`), C, the tip Jacobians and the tip poses into `out`, sharing one evaluation of the kinematics.
+
+Operation count per lane: 53 add, 135 mul, 151 fma, 7 div, 26 neg, 2 sin_cos (497 flops).*/
+        #[allow(clippy::all, unused_parens, unused_variables, non_snake_case)]
+        pub fn stage<const N: usize>(
+            q: &[spacearm_core::lanes::Lanes<N>],
+            eta: &[spacearm_core::lanes::Lanes<N>],
+            out: &mut spacearm_core::lanes::LaneStage<N>,
+        )
+        where
+            LaneCount<N>: SupportedLaneCount,
+        {
+            assert_eq!(q.len(), 2, "q has {} joints", 2);
+            assert_eq!(eta.len(), 8, "eta has 6 + {} values", 2);
+            assert_eq!(out.jacobians.len(), 1);
+            assert_eq!(out.tip_poses.len(), 1);
+            let (sin, cos) = spacearm_core::lanes::sin_cos([q[0], q[1]]);
+            let s0 = sin[0];
+            let c0 = cos[0];
+            let s1 = sin[1];
+            let c1 = cos[1];
+            let t0: Lanes<N> = -s0;
+            let t1: Lanes<N> = c0 * c1;
+            let t2: Lanes<N> = c0 * s1;
+            let t3: Lanes<N> = -t2;
+            let t4: Lanes<N> = s0 * c1;
+            let t5: Lanes<N> = s0 * s1;
+            let t6: Lanes<N> = -t5;
+            let t7: Lanes<N> = -s1;
+            let t8: Lanes<N> = -c1;
+            let t9: Lanes<N> = Lanes::mul_add(c0, Lanes::splat(0.4), Lanes::splat(0.5));
+            let t10: Lanes<N> = s1 * s1;
+            let t11: Lanes<N> = Lanes::mul_add(c1, c1, -t10);
+            let t12: Lanes<N> = s1 * c1;
+            let t13: Lanes<N> = t11 * Lanes::splat(0.053750000000000006);
+            let t14: Lanes<N> = c1 * Lanes::splat(0.44999999999999996);
+            let t15: Lanes<N> = s1 * Lanes::splat(0.44999999999999996);
+            let t16: Lanes<N> = Lanes::splat(0.06375) - t13;
+            let t17: Lanes<N> = Lanes::splat(0.06375) + t13;
+            let t18: Lanes<N> = -t15;
+            let t19: Lanes<N> = t14 + Lanes::splat(1.2000000000000002);
+            let t20: Lanes<N> = Lanes::mul_add(
+                t14,
+                Lanes::splat(0.8),
+                Lanes::splat(0.4800000000000001),
+            );
+            let t21: Lanes<N> = Lanes::splat(0.11750000000000001) + t20;
+            let t22: Lanes<N> = t17 + t20;
+            let t23: Lanes<N> = Lanes::splat(0.4) * t15;
+            let t24: Lanes<N> = Lanes::mul_add(
+                t12,
+                Lanes::splat(0.10750000000000001),
+                t23,
+            );
+            let t25: Lanes<N> = Lanes::splat(1.0) + t19;
+            let t26: Lanes<N> = Lanes::splat(0.01) + t16;
+            let t27: Lanes<N> = Lanes::splat(0.30000000000000004) + t21;
+            let t28: Lanes<N> = Lanes::splat(0.30000000000000004) + t22;
+            let t29: Lanes<N> = s0 * s0;
+            let t30: Lanes<N> = Lanes::mul_add(c0, c0, -t29);
+            let t31: Lanes<N> = s0 * c0;
+            let t32: Lanes<N> = Lanes::splat(2.0) * t31;
+            let t33: Lanes<N> = t26 + t27;
+            let t34: Lanes<N> = Lanes::splat(0.5) * t33;
+            let t35: Lanes<N> = t26 - t27;
+            let t36: Lanes<N> = Lanes::splat(0.5) * t35;
+            let t37: Lanes<N> = t30 * t36;
+            let t38: Lanes<N> = c0 * t24;
+            let t39: Lanes<N> = s0 * t24;
+            let t40: Lanes<N> = c0 * t25;
+            let t41: Lanes<N> = s0 * t25;
+            let t42: Lanes<N> = t34 + t37;
+            let t43: Lanes<N> = t34 - t37;
+            let t44: Lanes<N> = t40 + Lanes::splat(4.0);
+            let t45: Lanes<N> = Lanes::splat(2.0) + t40;
+            let t46: Lanes<N> = t43 + t45;
+            let t47: Lanes<N> = t28 + t45;
+            let t48: Lanes<N> = Lanes::splat(0.5) * t41;
+            let t49: Lanes<N> = Lanes::mul_add(t32, t36, -t48);
+            let t50: Lanes<N> = Lanes::mul_add(Lanes::splat(0.5), t15, t38);
+            let t51: Lanes<N> = Lanes::splat(10.0) + t42;
+            let t52: Lanes<N> = Lanes::splat(12.0) + t46;
+            let t53: Lanes<N> = Lanes::splat(11.0) + t47;
+            let t54: Lanes<N> = -t41;
+            let t55: Lanes<N> = -t44;
+            let t56: Lanes<N> = Lanes::mul_add(Lanes::splat(0.5), t40, t28);
+            let t57: Lanes<N> = -t14;
+            let t58: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.4),
+                t14,
+                Lanes::splat(0.11750000000000001),
+            );
+            let t59: Lanes<N> = c0 * t15;
+            let t60: Lanes<N> = -t59;
+            let t61: Lanes<N> = s0 * t15;
+            let t62: Lanes<N> = -t61;
+            let t63: Lanes<N> = s0 * t58;
+            let t64: Lanes<N> = -t63;
+            let t65: Lanes<N> = Lanes::splat(0.5) * t14;
+            let t66: Lanes<N> = Lanes::splat(0.5) * t61;
+            let t67: Lanes<N> = -t66;
+            let t68: Lanes<N> = Lanes::mul_add(c0, t58, t65);
+            let t69: Lanes<N> = t61 * Lanes::splat(4.25531914893617);
+            let t70: Lanes<N> = -t69;
+            let t71: Lanes<N> = Lanes::mul_add(-t66, t69, t53);
+            let t72: Lanes<N> = Lanes::mul_add(t68, t69, t39);
+            let t73: Lanes<N> = Lanes::mul_add(-t63, t69, t50);
+            let t74: Lanes<N> = t14 * t69;
+            let t75: Lanes<N> = Lanes::mul_add(-t61, t69, t44);
+            let t76: Lanes<N> = Lanes::mul_add(t59, t69, t41);
+            let t77: Lanes<N> = t68 * Lanes::splat(8.51063829787234);
+            let t78: Lanes<N> = Lanes::mul_add(-t68, t77, t52);
+            let t79: Lanes<N> = Lanes::mul_add(t63, t77, t49);
+            let t80: Lanes<N> = Lanes::mul_add(t14, t77, -t44);
+            let t81: Lanes<N> = Lanes::mul_add(t59, t77, -t15);
+            let t82: Lanes<N> = t63 * Lanes::splat(8.51063829787234);
+            let t83: Lanes<N> = -t82;
+            let t84: Lanes<N> = Lanes::mul_add(-t63, t82, t51);
+            let t85: Lanes<N> = Lanes::mul_add(-t14, t82, t41);
+            let t86: Lanes<N> = Lanes::mul_add(-t61, t82, t15);
+            let t87: Lanes<N> = t59 * t82;
+            let t88: Lanes<N> = t14 * Lanes::splat(8.51063829787234);
+            let t89: Lanes<N> = -t88;
+            let t90: Lanes<N> = Lanes::mul_add(-t14, t88, Lanes::splat(108.0));
+            let t91: Lanes<N> = t61 * t88;
+            let t92: Lanes<N> = t59 * t88;
+            let t93: Lanes<N> = t61 * Lanes::splat(8.51063829787234);
+            let t94: Lanes<N> = -t93;
+            let t95: Lanes<N> = Lanes::mul_add(-t61, t93, Lanes::splat(108.0));
+            let t96: Lanes<N> = t59 * t93;
+            let t97: Lanes<N> = t59 * Lanes::splat(8.51063829787234);
+            let t98: Lanes<N> = -t97;
+            let t99: Lanes<N> = Lanes::mul_add(-t59, t97, Lanes::splat(108.0));
+            let t100: Lanes<N> = Lanes::splat(1.0) / t28;
+            let t101: Lanes<N> = t56 * t100;
+            let t102: Lanes<N> = Lanes::mul_add(-t56, t101, t71);
+            let t103: Lanes<N> = Lanes::mul_add(-t39, t101, t72);
+            let t104: Lanes<N> = Lanes::mul_add(-t38, t101, t73);
+            let t105: Lanes<N> = Lanes::mul_add(-t40, t101, t75);
+            let t106: Lanes<N> = Lanes::mul_add(t41, t101, -t76);
+            let t107: Lanes<N> = t39 * t100;
+            let t108: Lanes<N> = Lanes::mul_add(-t39, t107, t78);
+            let t109: Lanes<N> = Lanes::mul_add(-t38, t107, t79);
+            let t110: Lanes<N> = t40 * t107;
+            let t111: Lanes<N> = Lanes::mul_add(t61, t77, -t110);
+            let t112: Lanes<N> = Lanes::mul_add(t41, t107, t81);
+            let t113: Lanes<N> = t38 * t100;
+            let t114: Lanes<N> = Lanes::mul_add(-t38, t113, t84);
+            let t115: Lanes<N> = Lanes::mul_add(-t40, t113, t86);
+            let t116: Lanes<N> = Lanes::mul_add(t41, t113, -t87);
+            let t117: Lanes<N> = t40 * t100;
+            let t118: Lanes<N> = Lanes::mul_add(-t40, t117, t95);
+            let t119: Lanes<N> = Lanes::mul_add(t41, t117, -t96);
+            let t120: Lanes<N> = t41 * t100;
+            let t121: Lanes<N> = -t120;
+            let t122: Lanes<N> = Lanes::mul_add(-t41, t120, t99);
+            let t123: Lanes<N> = Lanes::splat(1.0) / t102;
+            let t124: Lanes<N> = t103 * t123;
+            let t125: Lanes<N> = Lanes::mul_add(-t103, t124, t108);
+            let t126: Lanes<N> = Lanes::mul_add(-t104, t124, t109);
+            let t127: Lanes<N> = Lanes::mul_add(t74, t124, t80);
+            let t128: Lanes<N> = Lanes::mul_add(-t105, t124, t111);
+            let t129: Lanes<N> = Lanes::mul_add(-t106, t124, t112);
+            let t130: Lanes<N> = t104 * t123;
+            let t131: Lanes<N> = Lanes::mul_add(-t104, t130, t114);
+            let t132: Lanes<N> = Lanes::mul_add(t74, t130, t85);
+            let t133: Lanes<N> = Lanes::mul_add(-t105, t130, t115);
+            let t134: Lanes<N> = Lanes::mul_add(-t106, t130, t116);
+            let t135: Lanes<N> = t74 * t123;
+            let t136: Lanes<N> = -t135;
+            let t137: Lanes<N> = Lanes::mul_add(-t74, t135, t90);
+            let t138: Lanes<N> = Lanes::mul_add(t105, t135, -t91);
+            let t139: Lanes<N> = Lanes::mul_add(t106, t135, -t92);
+            let t140: Lanes<N> = t105 * t123;
+            let t141: Lanes<N> = Lanes::mul_add(-t105, t140, t118);
+            let t142: Lanes<N> = Lanes::mul_add(-t106, t140, t119);
+            let t143: Lanes<N> = t106 * t123;
+            let t144: Lanes<N> = Lanes::mul_add(-t106, t143, t122);
+            let t145: Lanes<N> = Lanes::splat(1.0) / t125;
+            let t146: Lanes<N> = t126 * t145;
+            let t147: Lanes<N> = Lanes::mul_add(-t126, t146, t131);
+            let t148: Lanes<N> = Lanes::mul_add(-t127, t146, t132);
+            let t149: Lanes<N> = Lanes::mul_add(-t128, t146, t133);
+            let t150: Lanes<N> = Lanes::mul_add(-t129, t146, t134);
+            let t151: Lanes<N> = t127 * t145;
+            let t152: Lanes<N> = Lanes::mul_add(-t127, t151, t137);
+            let t153: Lanes<N> = Lanes::mul_add(-t128, t151, t138);
+            let t154: Lanes<N> = Lanes::mul_add(-t129, t151, t139);
+            let t155: Lanes<N> = t128 * t145;
+            let t156: Lanes<N> = Lanes::mul_add(-t128, t155, t141);
+            let t157: Lanes<N> = Lanes::mul_add(-t129, t155, t142);
+            let t158: Lanes<N> = t129 * t145;
+            let t159: Lanes<N> = Lanes::mul_add(-t129, t158, t144);
+            let t160: Lanes<N> = Lanes::splat(1.0) / t147;
+            let t161: Lanes<N> = t148 * t160;
+            let t162: Lanes<N> = Lanes::mul_add(-t148, t161, t152);
+            let t163: Lanes<N> = Lanes::mul_add(-t149, t161, t153);
+            let t164: Lanes<N> = Lanes::mul_add(-t150, t161, t154);
+            let t165: Lanes<N> = t149 * t160;
+            let t166: Lanes<N> = Lanes::mul_add(-t149, t165, t156);
+            let t167: Lanes<N> = Lanes::mul_add(-t150, t165, t157);
+            let t168: Lanes<N> = t150 * t160;
+            let t169: Lanes<N> = Lanes::mul_add(-t150, t168, t159);
+            let t170: Lanes<N> = Lanes::splat(1.0) / t162;
+            let t171: Lanes<N> = t163 * t170;
+            let t172: Lanes<N> = Lanes::mul_add(-t163, t171, t166);
+            let t173: Lanes<N> = Lanes::mul_add(-t164, t171, t167);
+            let t174: Lanes<N> = t164 * t170;
+            let t175: Lanes<N> = Lanes::mul_add(-t164, t174, t169);
+            let t176: Lanes<N> = Lanes::splat(1.0) / t172;
+            let t177: Lanes<N> = t173 * t176;
+            let t178: Lanes<N> = Lanes::mul_add(-t173, t177, t175);
+            let t179: Lanes<N> = Lanes::splat(1.0) / t178;
+            let t180: Lanes<N> = eta[4] * Lanes::splat(0.5);
+            let t181: Lanes<N> = Lanes::mul_add(eta[5], Lanes::splat(0.5), eta[1]);
+            let t182: Lanes<N> = eta[2] - t180;
+            let t183: Lanes<N> = s0 * t181;
+            let t184: Lanes<N> = Lanes::mul_add(eta[0], c0, t183);
+            let t185: Lanes<N> = eta[0] * s0;
+            let t186: Lanes<N> = Lanes::mul_add(c0, t181, -t185);
+            let t187: Lanes<N> = eta[4] * s0;
+            let t188: Lanes<N> = Lanes::mul_add(eta[3], c0, t187);
+            let t189: Lanes<N> = eta[3] * s0;
+            let t190: Lanes<N> = Lanes::mul_add(eta[4], c0, -t189);
+            let t191: Lanes<N> = eta[6] * t186;
+            let t192: Lanes<N> = eta[6] * t184;
+            let t193: Lanes<N> = eta[6] * t190;
+            let t194: Lanes<N> = eta[6] * t188;
+            let t195: Lanes<N> = eta[5] + eta[6];
+            let t196: Lanes<N> = Lanes::splat(5.0) * t184;
+            let t197: Lanes<N> = Lanes::mul_add(Lanes::splat(5.0), t186, t195);
+            let t198: Lanes<N> = Lanes::mul_add(Lanes::splat(5.0), t182, -t190);
+            let t199: Lanes<N> = t180 - eta[2];
+            let t200: Lanes<N> = Lanes::splat(0.01) * t188;
+            let t201: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.30000000000000004),
+                t190,
+                t199,
+            );
+            let t202: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.30000000000000004),
+                t195,
+                t186,
+            );
+            let t203: Lanes<N> = t195 * t197;
+            let t204: Lanes<N> = Lanes::mul_add(t190, t198, -t203);
+            let t205: Lanes<N> = t188 * t198;
+            let t206: Lanes<N> = Lanes::mul_add(t195, t196, -t205);
+            let t207: Lanes<N> = t190 * t196;
+            let t208: Lanes<N> = Lanes::mul_add(t188, t197, -t207);
+            let t209: Lanes<N> = t195 * t201;
+            let t210: Lanes<N> = Lanes::mul_add(t190, t202, -t209);
+            let t211: Lanes<N> = t188 * t202;
+            let t212: Lanes<N> = Lanes::mul_add(t195, t200, -t211);
+            let t213: Lanes<N> = t190 * t200;
+            let t214: Lanes<N> = Lanes::mul_add(t188, t201, -t213);
+            let t215: Lanes<N> = t182 * t197;
+            let t216: Lanes<N> = Lanes::mul_add(t186, t198, -t215);
+            let t217: Lanes<N> = t184 * t198;
+            let t218: Lanes<N> = Lanes::mul_add(t182, t196, -t217);
+            let t219: Lanes<N> = t186 * t196;
+            let t220: Lanes<N> = Lanes::mul_add(t184, t197, -t219);
+            let t221: Lanes<N> = t210 + t216;
+            let t222: Lanes<N> = t212 + t218;
+            let t223: Lanes<N> = t214 + t220;
+            let t224: Lanes<N> = Lanes::mul_add(Lanes::splat(5.0), t191, t204);
+            let t225: Lanes<N> = Lanes::mul_add(-Lanes::splat(5.0), t192, t206);
+            let t226: Lanes<N> = t194 + t208;
+            let t227: Lanes<N> = Lanes::mul_add(Lanes::splat(0.01), t193, t221);
+            let t228: Lanes<N> = Lanes::mul_add(
+                -Lanes::splat(0.30000000000000004),
+                t194,
+                t222,
+            );
+            let t229: Lanes<N> = t223 - t192;
+            let t230: Lanes<N> = Lanes::mul_add(Lanes::splat(0.4), t195, t186);
+            let t231: Lanes<N> = Lanes::mul_add(Lanes::splat(0.4), t190, -t182);
+            let t232: Lanes<N> = s1 * t231;
+            let t233: Lanes<N> = Lanes::mul_add(c1, t184, t232);
+            let t234: Lanes<N> = s1 * t184;
+            let t235: Lanes<N> = Lanes::mul_add(c1, t231, -t234);
+            let t236: Lanes<N> = s1 * t195;
+            let t237: Lanes<N> = Lanes::mul_add(c1, t188, -t236);
+            let t238: Lanes<N> = s1 * t188;
+            let t239: Lanes<N> = Lanes::mul_add(c1, t195, t238);
+            let t240: Lanes<N> = eta[7] * t239;
+            let t241: Lanes<N> = eta[7] + t190;
+            let t242: Lanes<N> = Lanes::splat(0.4) * t194;
+            let t243: Lanes<N> = s1 * t242;
+            let t244: Lanes<N> = Lanes::mul_add(c1, t191, -t243);
+            let t245: Lanes<N> = s1 * t191;
+            let t246: Lanes<N> = Lanes::mul_add(c1, t242, t245);
+            let t247: Lanes<N> = s1 * t193;
+            let t248: Lanes<N> = Lanes::mul_add(eta[7], t235, t244);
+            let t249: Lanes<N> = Lanes::mul_add(eta[7], t233, t246);
+            let t250: Lanes<N> = Lanes::mul_add(c1, t193, -t240);
+            let t251: Lanes<N> = Lanes::mul_add(eta[7], t237, t247);
+            let t252: Lanes<N> = Lanes::splat(3.0) * t233;
+            let t253: Lanes<N> = Lanes::splat(0.44999999999999996) * t241;
+            let t254: Lanes<N> = Lanes::splat(0.44999999999999996) * t239;
+            let t255: Lanes<N> = Lanes::mul_add(Lanes::splat(3.0), t235, t253);
+            let t256: Lanes<N> = Lanes::mul_add(Lanes::splat(3.0), t230, t254);
+            let t257: Lanes<N> = Lanes::splat(0.01) * t237;
+            let t258: Lanes<N> = Lanes::splat(0.11750000000000001) * t239;
+            let t259: Lanes<N> = Lanes::splat(0.11750000000000001) * t241;
+            let t260: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.44999999999999996),
+                t230,
+                t258,
+            );
+            let t261: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.44999999999999996),
+                t235,
+                t259,
+            );
+            let t262: Lanes<N> = t241 * t255;
+            let t263: Lanes<N> = Lanes::mul_add(t239, t256, t262);
+            let t264: Lanes<N> = t237 * t256;
+            let t265: Lanes<N> = Lanes::mul_add(t241, t252, -t264);
+            let t266: Lanes<N> = t239 * t252;
+            let t267: Lanes<N> = Lanes::mul_add(t237, t255, t266);
+            let t268: Lanes<N> = t239 * t261;
+            let t269: Lanes<N> = Lanes::mul_add(t241, t260, -t268);
+            let t270: Lanes<N> = t237 * t261;
+            let t271: Lanes<N> = Lanes::mul_add(t241, t257, -t270);
+            let t272: Lanes<N> = t237 * t260;
+            let t273: Lanes<N> = Lanes::mul_add(t239, t257, -t272);
+            let t274: Lanes<N> = t230 * t255;
+            let t275: Lanes<N> = Lanes::mul_add(t235, t256, -t274);
+            let t276: Lanes<N> = t233 * t256;
+            let t277: Lanes<N> = Lanes::mul_add(t230, t252, -t276);
+            let t278: Lanes<N> = t235 * t252;
+            let t279: Lanes<N> = Lanes::mul_add(t233, t255, -t278);
+            let t280: Lanes<N> = t269 + t275;
+            let t281: Lanes<N> = t271 + t277;
+            let t282: Lanes<N> = t273 + t279;
+            let t283: Lanes<N> = Lanes::splat(3.0) * t192;
+            let t284: Lanes<N> = Lanes::splat(0.44999999999999996) * t194;
+            let t285: Lanes<N> = Lanes::mul_add(Lanes::splat(3.0), t249, t284);
+            let t286: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.44999999999999996),
+                t251,
+                -t283,
+            );
+            let t287: Lanes<N> = Lanes::splat(0.11750000000000001) * t251;
+            let t288: Lanes<N> = Lanes::splat(0.11750000000000001) * t194;
+            let t289: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.44999999999999996),
+                t192,
+                -t287,
+            );
+            let t290: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.44999999999999996),
+                t249,
+                t288,
+            );
+            let t291: Lanes<N> = Lanes::mul_add(Lanes::splat(3.0), t248, -t263);
+            let t292: Lanes<N> = t265 - t285;
+            let t293: Lanes<N> = t267 + t286;
+            let t294: Lanes<N> = Lanes::mul_add(Lanes::splat(0.01), t250, t280);
+            let t295: Lanes<N> = t281 + t289;
+            let t296: Lanes<N> = t282 - t290;
+            let t297: Lanes<N> = eta[0] * Lanes::splat(100.0);
+            let t298: Lanes<N> = eta[1] * Lanes::splat(100.0);
+            let t299: Lanes<N> = eta[2] * Lanes::splat(100.0);
+            let t300: Lanes<N> = eta[3] * Lanes::splat(10.0);
+            let t301: Lanes<N> = eta[4] * Lanes::splat(12.0);
+            let t302: Lanes<N> = eta[5] * Lanes::splat(11.0);
+            let t303: Lanes<N> = eta[5] * t298;
+            let t304: Lanes<N> = Lanes::mul_add(eta[4], t299, -t303);
+            let t305: Lanes<N> = eta[3] * t299;
+            let t306: Lanes<N> = Lanes::mul_add(eta[5], t297, -t305);
+            let t307: Lanes<N> = eta[4] * t297;
+            let t308: Lanes<N> = Lanes::mul_add(eta[3], t298, -t307);
+            let t309: Lanes<N> = eta[5] * t301;
+            let t310: Lanes<N> = Lanes::mul_add(eta[4], t302, -t309);
+            let t311: Lanes<N> = eta[3] * t302;
+            let t312: Lanes<N> = Lanes::mul_add(eta[5], t300, -t311);
+            let t313: Lanes<N> = eta[4] * t300;
+            let t314: Lanes<N> = Lanes::mul_add(eta[3], t301, -t313);
+            let t315: Lanes<N> = eta[2] * t298;
+            let t316: Lanes<N> = Lanes::mul_add(eta[1], t299, -t315);
+            let t317: Lanes<N> = eta[0] * t299;
+            let t318: Lanes<N> = Lanes::mul_add(eta[2], t297, -t317);
+            let t319: Lanes<N> = eta[1] * t297;
+            let t320: Lanes<N> = Lanes::mul_add(eta[0], t298, -t319);
+            let t321: Lanes<N> = t310 + t316;
+            let t322: Lanes<N> = t312 + t318;
+            let t323: Lanes<N> = t314 + t320;
+            let t324: Lanes<N> = s1 * t292;
+            let t325: Lanes<N> = Lanes::mul_add(c1, t291, -t324);
+            let t326: Lanes<N> = c1 * t292;
+            let t327: Lanes<N> = Lanes::mul_add(s1, t291, t326);
+            let t328: Lanes<N> = s1 * t295;
+            let t329: Lanes<N> = Lanes::mul_add(c1, t294, -t328);
+            let t330: Lanes<N> = c1 * t295;
+            let t331: Lanes<N> = Lanes::mul_add(s1, t294, t330);
+            let t332: Lanes<N> = Lanes::mul_add(Lanes::splat(0.4), t327, t296);
+            let t333: Lanes<N> = Lanes::mul_add(Lanes::splat(0.4), t293, -t331);
+            let t334: Lanes<N> = t224 + t325;
+            let t335: Lanes<N> = t225 + t293;
+            let t336: Lanes<N> = t226 - t327;
+            let t337: Lanes<N> = t227 + t329;
+            let t338: Lanes<N> = t228 + t332;
+            let t339: Lanes<N> = t229 + t333;
+            let t340: Lanes<N> = s0 * t335;
+            let t341: Lanes<N> = Lanes::mul_add(c0, t334, -t340);
+            let t342: Lanes<N> = c0 * t335;
+            let t343: Lanes<N> = Lanes::mul_add(s0, t334, t342);
+            let t344: Lanes<N> = s0 * t338;
+            let t345: Lanes<N> = Lanes::mul_add(c0, t337, -t344);
+            let t346: Lanes<N> = c0 * t338;
+            let t347: Lanes<N> = Lanes::mul_add(s0, t337, t346);
+            let t348: Lanes<N> = Lanes::mul_add(-Lanes::splat(0.5), t336, t347);
+            let t349: Lanes<N> = Lanes::mul_add(Lanes::splat(0.5), t343, t339);
+            let t350: Lanes<N> = t304 + t341;
+            let t351: Lanes<N> = t306 + t343;
+            let t352: Lanes<N> = t308 + t336;
+            let t353: Lanes<N> = t321 + t345;
+            let t354: Lanes<N> = t322 + t348;
+            let t355: Lanes<N> = t323 + t349;
+            let t356: Lanes<N> = t1 * Lanes::splat(0.3);
+            let t357: Lanes<N> = t4 * Lanes::splat(0.3);
+            let t358: Lanes<N> = s1 * Lanes::splat(0.3);
+            let t359: Lanes<N> = -t358;
+            let t360: Lanes<N> = t9 + t356;
+            let t361: Lanes<N> = Lanes::mul_add(s0, Lanes::splat(0.4), t357);
+            let t362: Lanes<N> = -t361;
+            let t363: Lanes<N> = -t360;
+            let t364: Lanes<N> = t360 - Lanes::splat(0.5);
+            let t365: Lanes<N> = c0 * t358;
+            let t366: Lanes<N> = -t365;
+            let t367: Lanes<N> = s0 * t358;
+            let t368: Lanes<N> = -t367;
+            let t369: Lanes<N> = c0 * t356;
+            let t370: Lanes<N> = Lanes::mul_add(s0, t357, t369);
+            let t371: Lanes<N> = -t370;
+            {
+                let o = out.m.as_mut_slice();
+                assert_eq!(o.len(), 64);
+                o[0] = Lanes::splat(108.0);
+                o[8] = Lanes::splat(0.0);
+                o[1] = Lanes::splat(0.0);
+                o[9] = Lanes::splat(108.0);
+                o[16] = Lanes::splat(0.0);
+                o[2] = Lanes::splat(0.0);
+                o[17] = Lanes::splat(0.0);
+                o[10] = Lanes::splat(0.0);
+                o[18] = Lanes::splat(108.0);
+                o[24] = Lanes::splat(0.0);
+                o[3] = Lanes::splat(0.0);
+                o[25] = t15;
+                o[11] = t15;
+                o[26] = t41;
+                o[19] = t41;
+                o[27] = t51;
+                o[32] = t18;
+                o[4] = t18;
+                o[33] = Lanes::splat(0.0);
+                o[12] = Lanes::splat(0.0);
+                o[34] = t55;
+                o[20] = t55;
+                o[35] = t49;
+                o[28] = t49;
+                o[36] = t52;
+                o[40] = t54;
+                o[5] = t54;
+                o[41] = t44;
+                o[13] = t44;
+                o[42] = Lanes::splat(0.0);
+                o[21] = Lanes::splat(0.0);
+                o[43] = t50;
+                o[29] = t50;
+                o[44] = t39;
+                o[37] = t39;
+                o[45] = t53;
+                o[48] = t54;
+                o[6] = t54;
+                o[49] = t40;
+                o[14] = t40;
+                o[50] = Lanes::splat(0.0);
+                o[22] = Lanes::splat(0.0);
+                o[51] = t38;
+                o[30] = t38;
+                o[52] = t39;
+                o[38] = t39;
+                o[53] = t56;
+                o[46] = t56;
+                o[54] = t28;
+                o[56] = t60;
+                o[7] = t60;
+                o[57] = t62;
+                o[15] = t62;
+                o[58] = t57;
+                o[23] = t57;
+                o[59] = t64;
+                o[31] = t64;
+                o[60] = t68;
+                o[39] = t68;
+                o[61] = t67;
+                o[47] = t67;
+                o[62] = Lanes::splat(0.0);
+                o[55] = Lanes::splat(0.0);
+                o[63] = Lanes::splat(0.11750000000000001);
+            }
+            {
+                let o = out.factors.as_mut_slice();
+                assert_eq!(o.len(), 64);
+                o[0] = t179;
+                o[9] = t176;
+                o[1] = t177;
+                o[18] = t170;
+                o[10] = t171;
+                o[2] = t174;
+                o[27] = t160;
+                o[19] = t161;
+                o[11] = t165;
+                o[3] = t168;
+                o[36] = t145;
+                o[28] = t146;
+                o[20] = t151;
+                o[12] = t155;
+                o[4] = t158;
+                o[45] = t123;
+                o[37] = t124;
+                o[29] = t130;
+                o[21] = t136;
+                o[13] = t140;
+                o[5] = t143;
+                o[54] = t100;
+                o[46] = t101;
+                o[38] = t107;
+                o[30] = t113;
+                o[22] = Lanes::splat(0.0);
+                o[14] = t117;
+                o[6] = t121;
+                o[63] = Lanes::splat(8.51063829787234);
+                o[55] = Lanes::splat(0.0);
+                o[47] = t70;
+                o[39] = t77;
+                o[31] = t83;
+                o[23] = t89;
+                o[15] = t94;
+                o[7] = t98;
+            }
+            {
+                let o = out.c.as_mut_slice();
+                assert_eq!(o.len(), 8);
+                o[0] = t350;
+                o[1] = t351;
+                o[2] = t352;
+                o[3] = t353;
+                o[4] = t354;
+                o[5] = t355;
+                o[6] = t339;
+                o[7] = t296;
+            }
+            {
+                let o = out.jacobians[0].base.as_mut_slice();
+                o[0] = Lanes::splat(1.0);
+                o[1] = Lanes::splat(0.0);
+                o[2] = Lanes::splat(0.0);
+                o[3] = Lanes::splat(0.0);
+                o[4] = Lanes::splat(0.0);
+                o[5] = Lanes::splat(0.0);
+                o[6] = Lanes::splat(0.0);
+                o[7] = Lanes::splat(1.0);
+                o[8] = Lanes::splat(0.0);
+                o[9] = Lanes::splat(0.0);
+                o[10] = Lanes::splat(0.0);
+                o[11] = Lanes::splat(0.0);
+                o[12] = Lanes::splat(0.0);
+                o[13] = Lanes::splat(0.0);
+                o[14] = Lanes::splat(1.0);
+                o[15] = Lanes::splat(0.0);
+                o[16] = Lanes::splat(0.0);
+                o[17] = Lanes::splat(0.0);
+                o[18] = Lanes::splat(0.0);
+                o[19] = t358;
+                o[20] = t361;
+                o[21] = Lanes::splat(1.0);
+                o[22] = Lanes::splat(0.0);
+                o[23] = Lanes::splat(0.0);
+                o[24] = t359;
+                o[25] = Lanes::splat(0.0);
+                o[26] = t363;
+                o[27] = Lanes::splat(0.0);
+                o[28] = Lanes::splat(1.0);
+                o[29] = Lanes::splat(0.0);
+                o[30] = t362;
+                o[31] = t360;
+                o[32] = Lanes::splat(0.0);
+                o[33] = Lanes::splat(0.0);
+                o[34] = Lanes::splat(0.0);
+                o[35] = Lanes::splat(1.0);
+            }
+            {
+                let o = out.jacobians[0].joints.as_mut_slice();
+                assert_eq!(o.len(), 12);
+                o[0] = t362;
+                o[1] = t364;
+                o[2] = Lanes::splat(0.0);
+                o[3] = Lanes::splat(0.0);
+                o[4] = Lanes::splat(0.0);
+                o[5] = Lanes::splat(1.0);
+                o[6] = t366;
+                o[7] = t368;
+                o[8] = t371;
+                o[9] = t0;
+                o[10] = c0;
+                o[11] = Lanes::splat(0.0);
+            }
+            {
+                let p = &mut out.tip_poses[0];
+                p.rotation[0][0] = t1;
+                p.rotation[0][1] = t3;
+                p.rotation[0][2] = t0;
+                p.rotation[1][0] = t4;
+                p.rotation[1][1] = t6;
+                p.rotation[1][2] = c0;
+                p.rotation[2][0] = t7;
+                p.rotation[2][1] = t8;
+                p.rotation[2][2] = Lanes::splat(0.0);
+                p.origin[0] = t360;
+                p.origin[1] = t361;
+                p.origin[2] = t359;
+            }
+        }
+        /**Writes the tree factors of M into `l` (the layout of `TreeFactorization`) and eta' = M^-1 (force - C) into `acc`, in one pass (M and C are never stored).
+
+Operation count per lane: 59 add, 133 mul, 200 fma, 7 div, 7 neg, 2 sin_cos (599 flops).*/
+        #[allow(clippy::all, unused_parens, unused_variables, non_snake_case)]
+        pub fn forward_dynamics<const N: usize>(
+            q: &[spacearm_core::lanes::Lanes<N>],
+            eta: &[spacearm_core::lanes::Lanes<N>],
+            force: &[spacearm_core::lanes::Lanes<N>],
+            l: &mut [spacearm_core::lanes::Lanes<N>],
+            acc: &mut [spacearm_core::lanes::Lanes<N>],
+        )
+        where
+            LaneCount<N>: SupportedLaneCount,
+        {
+            assert_eq!(q.len(), 2, "q has {} joints", 2);
+            assert_eq!(eta.len(), 8, "eta has 6 + {} values", 2);
+            assert_eq!(force.len(), 8);
+            assert_eq!(acc.len(), 8);
+            let (sin, cos) = spacearm_core::lanes::sin_cos([q[0], q[1]]);
+            let s0 = sin[0];
+            let c0 = cos[0];
+            let s1 = sin[1];
+            let c1 = cos[1];
+            let t0: Lanes<N> = s1 * s1;
+            let t1: Lanes<N> = Lanes::mul_add(c1, c1, -t0);
+            let t2: Lanes<N> = s1 * c1;
+            let t3: Lanes<N> = t1 * Lanes::splat(0.053750000000000006);
+            let t4: Lanes<N> = c1 * Lanes::splat(0.44999999999999996);
+            let t5: Lanes<N> = s1 * Lanes::splat(0.44999999999999996);
+            let t6: Lanes<N> = Lanes::splat(0.06375) - t3;
+            let t7: Lanes<N> = Lanes::splat(0.06375) + t3;
+            let t8: Lanes<N> = t4 + Lanes::splat(1.2000000000000002);
+            let t9: Lanes<N> = Lanes::mul_add(
+                t4,
+                Lanes::splat(0.8),
+                Lanes::splat(0.4800000000000001),
+            );
+            let t10: Lanes<N> = Lanes::splat(0.11750000000000001) + t9;
+            let t11: Lanes<N> = t7 + t9;
+            let t12: Lanes<N> = Lanes::splat(0.4) * t5;
+            let t13: Lanes<N> = Lanes::mul_add(
+                t2,
+                Lanes::splat(0.10750000000000001),
+                t12,
+            );
+            let t14: Lanes<N> = Lanes::splat(1.0) + t8;
+            let t15: Lanes<N> = Lanes::splat(0.01) + t6;
+            let t16: Lanes<N> = Lanes::splat(0.30000000000000004) + t10;
+            let t17: Lanes<N> = Lanes::splat(0.30000000000000004) + t11;
+            let t18: Lanes<N> = s0 * s0;
+            let t19: Lanes<N> = Lanes::mul_add(c0, c0, -t18);
+            let t20: Lanes<N> = s0 * c0;
+            let t21: Lanes<N> = Lanes::splat(2.0) * t20;
+            let t22: Lanes<N> = t15 + t16;
+            let t23: Lanes<N> = Lanes::splat(0.5) * t22;
+            let t24: Lanes<N> = t15 - t16;
+            let t25: Lanes<N> = Lanes::splat(0.5) * t24;
+            let t26: Lanes<N> = t19 * t25;
+            let t27: Lanes<N> = c0 * t13;
+            let t28: Lanes<N> = s0 * t13;
+            let t29: Lanes<N> = c0 * t14;
+            let t30: Lanes<N> = s0 * t14;
+            let t31: Lanes<N> = t23 + t26;
+            let t32: Lanes<N> = t23 - t26;
+            let t33: Lanes<N> = t29 + Lanes::splat(4.0);
+            let t34: Lanes<N> = Lanes::splat(2.0) + t29;
+            let t35: Lanes<N> = t32 + t34;
+            let t36: Lanes<N> = t17 + t34;
+            let t37: Lanes<N> = Lanes::splat(0.5) * t30;
+            let t38: Lanes<N> = Lanes::mul_add(t21, t25, -t37);
+            let t39: Lanes<N> = Lanes::mul_add(Lanes::splat(0.5), t5, t27);
+            let t40: Lanes<N> = Lanes::splat(10.0) + t31;
+            let t41: Lanes<N> = Lanes::splat(12.0) + t35;
+            let t42: Lanes<N> = Lanes::splat(11.0) + t36;
+            let t43: Lanes<N> = Lanes::mul_add(Lanes::splat(0.5), t29, t17);
+            let t44: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.4),
+                t4,
+                Lanes::splat(0.11750000000000001),
+            );
+            let t45: Lanes<N> = c0 * t5;
+            let t46: Lanes<N> = s0 * t5;
+            let t47: Lanes<N> = s0 * t44;
+            let t48: Lanes<N> = Lanes::splat(0.5) * t4;
+            let t49: Lanes<N> = Lanes::splat(0.5) * t46;
+            let t50: Lanes<N> = Lanes::mul_add(c0, t44, t48);
+            let t51: Lanes<N> = t46 * Lanes::splat(4.25531914893617);
+            let t52: Lanes<N> = -t51;
+            let t53: Lanes<N> = Lanes::mul_add(-t49, t51, t42);
+            let t54: Lanes<N> = Lanes::mul_add(t50, t51, t28);
+            let t55: Lanes<N> = Lanes::mul_add(-t47, t51, t39);
+            let t56: Lanes<N> = t4 * t51;
+            let t57: Lanes<N> = Lanes::mul_add(-t46, t51, t33);
+            let t58: Lanes<N> = Lanes::mul_add(t45, t51, t30);
+            let t59: Lanes<N> = t50 * Lanes::splat(8.51063829787234);
+            let t60: Lanes<N> = Lanes::mul_add(-t50, t59, t41);
+            let t61: Lanes<N> = Lanes::mul_add(t47, t59, t38);
+            let t62: Lanes<N> = Lanes::mul_add(t4, t59, -t33);
+            let t63: Lanes<N> = Lanes::mul_add(t45, t59, -t5);
+            let t64: Lanes<N> = t47 * Lanes::splat(8.51063829787234);
+            let t65: Lanes<N> = -t64;
+            let t66: Lanes<N> = Lanes::mul_add(-t47, t64, t40);
+            let t67: Lanes<N> = Lanes::mul_add(-t4, t64, t30);
+            let t68: Lanes<N> = Lanes::mul_add(-t46, t64, t5);
+            let t69: Lanes<N> = t45 * t64;
+            let t70: Lanes<N> = t4 * Lanes::splat(8.51063829787234);
+            let t71: Lanes<N> = -t70;
+            let t72: Lanes<N> = Lanes::mul_add(-t4, t70, Lanes::splat(108.0));
+            let t73: Lanes<N> = t46 * t70;
+            let t74: Lanes<N> = t45 * t70;
+            let t75: Lanes<N> = t46 * Lanes::splat(8.51063829787234);
+            let t76: Lanes<N> = -t75;
+            let t77: Lanes<N> = Lanes::mul_add(-t46, t75, Lanes::splat(108.0));
+            let t78: Lanes<N> = t45 * t75;
+            let t79: Lanes<N> = t45 * Lanes::splat(8.51063829787234);
+            let t80: Lanes<N> = -t79;
+            let t81: Lanes<N> = Lanes::mul_add(-t45, t79, Lanes::splat(108.0));
+            let t82: Lanes<N> = Lanes::splat(1.0) / t17;
+            let t83: Lanes<N> = t43 * t82;
+            let t84: Lanes<N> = Lanes::mul_add(-t43, t83, t53);
+            let t85: Lanes<N> = Lanes::mul_add(-t28, t83, t54);
+            let t86: Lanes<N> = Lanes::mul_add(-t27, t83, t55);
+            let t87: Lanes<N> = Lanes::mul_add(-t29, t83, t57);
+            let t88: Lanes<N> = Lanes::mul_add(t30, t83, -t58);
+            let t89: Lanes<N> = t28 * t82;
+            let t90: Lanes<N> = Lanes::mul_add(-t28, t89, t60);
+            let t91: Lanes<N> = Lanes::mul_add(-t27, t89, t61);
+            let t92: Lanes<N> = t29 * t89;
+            let t93: Lanes<N> = Lanes::mul_add(t46, t59, -t92);
+            let t94: Lanes<N> = Lanes::mul_add(t30, t89, t63);
+            let t95: Lanes<N> = t27 * t82;
+            let t96: Lanes<N> = Lanes::mul_add(-t27, t95, t66);
+            let t97: Lanes<N> = Lanes::mul_add(-t29, t95, t68);
+            let t98: Lanes<N> = Lanes::mul_add(t30, t95, -t69);
+            let t99: Lanes<N> = t29 * t82;
+            let t100: Lanes<N> = Lanes::mul_add(-t29, t99, t77);
+            let t101: Lanes<N> = Lanes::mul_add(t30, t99, -t78);
+            let t102: Lanes<N> = t30 * t82;
+            let t103: Lanes<N> = -t102;
+            let t104: Lanes<N> = Lanes::mul_add(-t30, t102, t81);
+            let t105: Lanes<N> = Lanes::splat(1.0) / t84;
+            let t106: Lanes<N> = t85 * t105;
+            let t107: Lanes<N> = Lanes::mul_add(-t85, t106, t90);
+            let t108: Lanes<N> = Lanes::mul_add(-t86, t106, t91);
+            let t109: Lanes<N> = Lanes::mul_add(t56, t106, t62);
+            let t110: Lanes<N> = Lanes::mul_add(-t87, t106, t93);
+            let t111: Lanes<N> = Lanes::mul_add(-t88, t106, t94);
+            let t112: Lanes<N> = t86 * t105;
+            let t113: Lanes<N> = Lanes::mul_add(-t86, t112, t96);
+            let t114: Lanes<N> = Lanes::mul_add(t56, t112, t67);
+            let t115: Lanes<N> = Lanes::mul_add(-t87, t112, t97);
+            let t116: Lanes<N> = Lanes::mul_add(-t88, t112, t98);
+            let t117: Lanes<N> = t56 * t105;
+            let t118: Lanes<N> = -t117;
+            let t119: Lanes<N> = Lanes::mul_add(-t56, t117, t72);
+            let t120: Lanes<N> = Lanes::mul_add(t87, t117, -t73);
+            let t121: Lanes<N> = Lanes::mul_add(t88, t117, -t74);
+            let t122: Lanes<N> = t87 * t105;
+            let t123: Lanes<N> = Lanes::mul_add(-t87, t122, t100);
+            let t124: Lanes<N> = Lanes::mul_add(-t88, t122, t101);
+            let t125: Lanes<N> = t88 * t105;
+            let t126: Lanes<N> = Lanes::mul_add(-t88, t125, t104);
+            let t127: Lanes<N> = Lanes::splat(1.0) / t107;
+            let t128: Lanes<N> = t108 * t127;
+            let t129: Lanes<N> = Lanes::mul_add(-t108, t128, t113);
+            let t130: Lanes<N> = Lanes::mul_add(-t109, t128, t114);
+            let t131: Lanes<N> = Lanes::mul_add(-t110, t128, t115);
+            let t132: Lanes<N> = Lanes::mul_add(-t111, t128, t116);
+            let t133: Lanes<N> = t109 * t127;
+            let t134: Lanes<N> = Lanes::mul_add(-t109, t133, t119);
+            let t135: Lanes<N> = Lanes::mul_add(-t110, t133, t120);
+            let t136: Lanes<N> = Lanes::mul_add(-t111, t133, t121);
+            let t137: Lanes<N> = t110 * t127;
+            let t138: Lanes<N> = Lanes::mul_add(-t110, t137, t123);
+            let t139: Lanes<N> = Lanes::mul_add(-t111, t137, t124);
+            let t140: Lanes<N> = t111 * t127;
+            let t141: Lanes<N> = Lanes::mul_add(-t111, t140, t126);
+            let t142: Lanes<N> = Lanes::splat(1.0) / t129;
+            let t143: Lanes<N> = t130 * t142;
+            let t144: Lanes<N> = Lanes::mul_add(-t130, t143, t134);
+            let t145: Lanes<N> = Lanes::mul_add(-t131, t143, t135);
+            let t146: Lanes<N> = Lanes::mul_add(-t132, t143, t136);
+            let t147: Lanes<N> = t131 * t142;
+            let t148: Lanes<N> = Lanes::mul_add(-t131, t147, t138);
+            let t149: Lanes<N> = Lanes::mul_add(-t132, t147, t139);
+            let t150: Lanes<N> = t132 * t142;
+            let t151: Lanes<N> = Lanes::mul_add(-t132, t150, t141);
+            let t152: Lanes<N> = Lanes::splat(1.0) / t144;
+            let t153: Lanes<N> = t145 * t152;
+            let t154: Lanes<N> = Lanes::mul_add(-t145, t153, t148);
+            let t155: Lanes<N> = Lanes::mul_add(-t146, t153, t149);
+            let t156: Lanes<N> = t146 * t152;
+            let t157: Lanes<N> = Lanes::mul_add(-t146, t156, t151);
+            let t158: Lanes<N> = Lanes::splat(1.0) / t154;
+            let t159: Lanes<N> = t155 * t158;
+            let t160: Lanes<N> = Lanes::mul_add(-t155, t159, t157);
+            let t161: Lanes<N> = Lanes::splat(1.0) / t160;
+            let t162: Lanes<N> = eta[4] * Lanes::splat(0.5);
+            let t163: Lanes<N> = Lanes::mul_add(eta[5], Lanes::splat(0.5), eta[1]);
+            let t164: Lanes<N> = eta[2] - t162;
+            let t165: Lanes<N> = s0 * t163;
+            let t166: Lanes<N> = Lanes::mul_add(eta[0], c0, t165);
+            let t167: Lanes<N> = eta[0] * s0;
+            let t168: Lanes<N> = Lanes::mul_add(c0, t163, -t167);
+            let t169: Lanes<N> = eta[4] * s0;
+            let t170: Lanes<N> = Lanes::mul_add(eta[3], c0, t169);
+            let t171: Lanes<N> = eta[3] * s0;
+            let t172: Lanes<N> = Lanes::mul_add(eta[4], c0, -t171);
+            let t173: Lanes<N> = eta[6] * t168;
+            let t174: Lanes<N> = eta[6] * t166;
+            let t175: Lanes<N> = eta[6] * t172;
+            let t176: Lanes<N> = eta[6] * t170;
+            let t177: Lanes<N> = eta[5] + eta[6];
+            let t178: Lanes<N> = Lanes::splat(5.0) * t166;
+            let t179: Lanes<N> = Lanes::mul_add(Lanes::splat(5.0), t168, t177);
+            let t180: Lanes<N> = Lanes::mul_add(Lanes::splat(5.0), t164, -t172);
+            let t181: Lanes<N> = t162 - eta[2];
+            let t182: Lanes<N> = Lanes::splat(0.01) * t170;
+            let t183: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.30000000000000004),
+                t172,
+                t181,
+            );
+            let t184: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.30000000000000004),
+                t177,
+                t168,
+            );
+            let t185: Lanes<N> = t177 * t179;
+            let t186: Lanes<N> = Lanes::mul_add(t172, t180, -t185);
+            let t187: Lanes<N> = t170 * t180;
+            let t188: Lanes<N> = Lanes::mul_add(t177, t178, -t187);
+            let t189: Lanes<N> = t172 * t178;
+            let t190: Lanes<N> = Lanes::mul_add(t170, t179, -t189);
+            let t191: Lanes<N> = t177 * t183;
+            let t192: Lanes<N> = Lanes::mul_add(t172, t184, -t191);
+            let t193: Lanes<N> = t170 * t184;
+            let t194: Lanes<N> = Lanes::mul_add(t177, t182, -t193);
+            let t195: Lanes<N> = t172 * t182;
+            let t196: Lanes<N> = Lanes::mul_add(t170, t183, -t195);
+            let t197: Lanes<N> = t164 * t179;
+            let t198: Lanes<N> = Lanes::mul_add(t168, t180, -t197);
+            let t199: Lanes<N> = t166 * t180;
+            let t200: Lanes<N> = Lanes::mul_add(t164, t178, -t199);
+            let t201: Lanes<N> = t168 * t178;
+            let t202: Lanes<N> = Lanes::mul_add(t166, t179, -t201);
+            let t203: Lanes<N> = t192 + t198;
+            let t204: Lanes<N> = t194 + t200;
+            let t205: Lanes<N> = t196 + t202;
+            let t206: Lanes<N> = Lanes::mul_add(Lanes::splat(5.0), t173, t186);
+            let t207: Lanes<N> = Lanes::mul_add(-Lanes::splat(5.0), t174, t188);
+            let t208: Lanes<N> = t176 + t190;
+            let t209: Lanes<N> = Lanes::mul_add(Lanes::splat(0.01), t175, t203);
+            let t210: Lanes<N> = Lanes::mul_add(
+                -Lanes::splat(0.30000000000000004),
+                t176,
+                t204,
+            );
+            let t211: Lanes<N> = t205 - t174;
+            let t212: Lanes<N> = Lanes::mul_add(Lanes::splat(0.4), t177, t168);
+            let t213: Lanes<N> = Lanes::mul_add(Lanes::splat(0.4), t172, -t164);
+            let t214: Lanes<N> = s1 * t213;
+            let t215: Lanes<N> = Lanes::mul_add(c1, t166, t214);
+            let t216: Lanes<N> = s1 * t166;
+            let t217: Lanes<N> = Lanes::mul_add(c1, t213, -t216);
+            let t218: Lanes<N> = s1 * t177;
+            let t219: Lanes<N> = Lanes::mul_add(c1, t170, -t218);
+            let t220: Lanes<N> = s1 * t170;
+            let t221: Lanes<N> = Lanes::mul_add(c1, t177, t220);
+            let t222: Lanes<N> = eta[7] * t221;
+            let t223: Lanes<N> = eta[7] + t172;
+            let t224: Lanes<N> = Lanes::splat(0.4) * t176;
+            let t225: Lanes<N> = s1 * t224;
+            let t226: Lanes<N> = Lanes::mul_add(c1, t173, -t225);
+            let t227: Lanes<N> = s1 * t173;
+            let t228: Lanes<N> = Lanes::mul_add(c1, t224, t227);
+            let t229: Lanes<N> = s1 * t175;
+            let t230: Lanes<N> = Lanes::mul_add(eta[7], t217, t226);
+            let t231: Lanes<N> = Lanes::mul_add(eta[7], t215, t228);
+            let t232: Lanes<N> = Lanes::mul_add(c1, t175, -t222);
+            let t233: Lanes<N> = Lanes::mul_add(eta[7], t219, t229);
+            let t234: Lanes<N> = Lanes::splat(3.0) * t215;
+            let t235: Lanes<N> = Lanes::splat(0.44999999999999996) * t223;
+            let t236: Lanes<N> = Lanes::splat(0.44999999999999996) * t221;
+            let t237: Lanes<N> = Lanes::mul_add(Lanes::splat(3.0), t217, t235);
+            let t238: Lanes<N> = Lanes::mul_add(Lanes::splat(3.0), t212, t236);
+            let t239: Lanes<N> = Lanes::splat(0.01) * t219;
+            let t240: Lanes<N> = Lanes::splat(0.11750000000000001) * t221;
+            let t241: Lanes<N> = Lanes::splat(0.11750000000000001) * t223;
+            let t242: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.44999999999999996),
+                t212,
+                t240,
+            );
+            let t243: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.44999999999999996),
+                t217,
+                t241,
+            );
+            let t244: Lanes<N> = t223 * t237;
+            let t245: Lanes<N> = Lanes::mul_add(t221, t238, t244);
+            let t246: Lanes<N> = t219 * t238;
+            let t247: Lanes<N> = Lanes::mul_add(t223, t234, -t246);
+            let t248: Lanes<N> = t221 * t234;
+            let t249: Lanes<N> = Lanes::mul_add(t219, t237, t248);
+            let t250: Lanes<N> = t221 * t243;
+            let t251: Lanes<N> = Lanes::mul_add(t223, t242, -t250);
+            let t252: Lanes<N> = t219 * t243;
+            let t253: Lanes<N> = Lanes::mul_add(t223, t239, -t252);
+            let t254: Lanes<N> = t219 * t242;
+            let t255: Lanes<N> = Lanes::mul_add(t221, t239, -t254);
+            let t256: Lanes<N> = t212 * t237;
+            let t257: Lanes<N> = Lanes::mul_add(t217, t238, -t256);
+            let t258: Lanes<N> = t215 * t238;
+            let t259: Lanes<N> = Lanes::mul_add(t212, t234, -t258);
+            let t260: Lanes<N> = t217 * t234;
+            let t261: Lanes<N> = Lanes::mul_add(t215, t237, -t260);
+            let t262: Lanes<N> = t251 + t257;
+            let t263: Lanes<N> = t253 + t259;
+            let t264: Lanes<N> = t255 + t261;
+            let t265: Lanes<N> = Lanes::splat(3.0) * t174;
+            let t266: Lanes<N> = Lanes::splat(0.44999999999999996) * t176;
+            let t267: Lanes<N> = Lanes::mul_add(Lanes::splat(3.0), t231, t266);
+            let t268: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.44999999999999996),
+                t233,
+                -t265,
+            );
+            let t269: Lanes<N> = Lanes::splat(0.11750000000000001) * t233;
+            let t270: Lanes<N> = Lanes::splat(0.11750000000000001) * t176;
+            let t271: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.44999999999999996),
+                t174,
+                -t269,
+            );
+            let t272: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(0.44999999999999996),
+                t231,
+                t270,
+            );
+            let t273: Lanes<N> = Lanes::mul_add(Lanes::splat(3.0), t230, -t245);
+            let t274: Lanes<N> = t247 - t267;
+            let t275: Lanes<N> = t249 + t268;
+            let t276: Lanes<N> = Lanes::mul_add(Lanes::splat(0.01), t232, t262);
+            let t277: Lanes<N> = t263 + t271;
+            let t278: Lanes<N> = t264 - t272;
+            let t279: Lanes<N> = eta[0] * Lanes::splat(100.0);
+            let t280: Lanes<N> = eta[1] * Lanes::splat(100.0);
+            let t281: Lanes<N> = eta[2] * Lanes::splat(100.0);
+            let t282: Lanes<N> = eta[3] * Lanes::splat(10.0);
+            let t283: Lanes<N> = eta[4] * Lanes::splat(12.0);
+            let t284: Lanes<N> = eta[5] * Lanes::splat(11.0);
+            let t285: Lanes<N> = eta[5] * t280;
+            let t286: Lanes<N> = Lanes::mul_add(eta[4], t281, -t285);
+            let t287: Lanes<N> = eta[3] * t281;
+            let t288: Lanes<N> = Lanes::mul_add(eta[5], t279, -t287);
+            let t289: Lanes<N> = eta[4] * t279;
+            let t290: Lanes<N> = Lanes::mul_add(eta[3], t280, -t289);
+            let t291: Lanes<N> = eta[5] * t283;
+            let t292: Lanes<N> = Lanes::mul_add(eta[4], t284, -t291);
+            let t293: Lanes<N> = eta[3] * t284;
+            let t294: Lanes<N> = Lanes::mul_add(eta[5], t282, -t293);
+            let t295: Lanes<N> = eta[4] * t282;
+            let t296: Lanes<N> = Lanes::mul_add(eta[3], t283, -t295);
+            let t297: Lanes<N> = eta[2] * t280;
+            let t298: Lanes<N> = Lanes::mul_add(eta[1], t281, -t297);
+            let t299: Lanes<N> = eta[0] * t281;
+            let t300: Lanes<N> = Lanes::mul_add(eta[2], t279, -t299);
+            let t301: Lanes<N> = eta[1] * t279;
+            let t302: Lanes<N> = Lanes::mul_add(eta[0], t280, -t301);
+            let t303: Lanes<N> = t292 + t298;
+            let t304: Lanes<N> = t294 + t300;
+            let t305: Lanes<N> = t296 + t302;
+            let t306: Lanes<N> = s1 * t274;
+            let t307: Lanes<N> = Lanes::mul_add(c1, t273, -t306);
+            let t308: Lanes<N> = c1 * t274;
+            let t309: Lanes<N> = Lanes::mul_add(s1, t273, t308);
+            let t310: Lanes<N> = s1 * t277;
+            let t311: Lanes<N> = Lanes::mul_add(c1, t276, -t310);
+            let t312: Lanes<N> = c1 * t277;
+            let t313: Lanes<N> = Lanes::mul_add(s1, t276, t312);
+            let t314: Lanes<N> = Lanes::mul_add(Lanes::splat(0.4), t309, t278);
+            let t315: Lanes<N> = Lanes::mul_add(Lanes::splat(0.4), t275, -t313);
+            let t316: Lanes<N> = t206 + t307;
+            let t317: Lanes<N> = t207 + t275;
+            let t318: Lanes<N> = t208 - t309;
+            let t319: Lanes<N> = t209 + t311;
+            let t320: Lanes<N> = t210 + t314;
+            let t321: Lanes<N> = t211 + t315;
+            let t322: Lanes<N> = s0 * t317;
+            let t323: Lanes<N> = Lanes::mul_add(c0, t316, -t322);
+            let t324: Lanes<N> = c0 * t317;
+            let t325: Lanes<N> = Lanes::mul_add(s0, t316, t324);
+            let t326: Lanes<N> = s0 * t320;
+            let t327: Lanes<N> = Lanes::mul_add(c0, t319, -t326);
+            let t328: Lanes<N> = c0 * t320;
+            let t329: Lanes<N> = Lanes::mul_add(s0, t319, t328);
+            let t330: Lanes<N> = Lanes::mul_add(-Lanes::splat(0.5), t318, t329);
+            let t331: Lanes<N> = Lanes::mul_add(Lanes::splat(0.5), t325, t321);
+            let t332: Lanes<N> = t286 + t323;
+            let t333: Lanes<N> = t288 + t325;
+            let t334: Lanes<N> = t290 + t318;
+            let t335: Lanes<N> = t303 + t327;
+            let t336: Lanes<N> = t304 + t330;
+            let t337: Lanes<N> = t305 + t331;
+            let t338: Lanes<N> = force[0] - t332;
+            let t339: Lanes<N> = force[1] - t333;
+            let t340: Lanes<N> = force[2] - t334;
+            let t341: Lanes<N> = force[3] - t335;
+            let t342: Lanes<N> = force[4] - t336;
+            let t343: Lanes<N> = force[5] - t337;
+            let t344: Lanes<N> = force[6] - t321;
+            let t345: Lanes<N> = force[7] - t278;
+            let t346: Lanes<N> = Lanes::mul_add(t51, t345, t343);
+            let t347: Lanes<N> = Lanes::mul_add(-t59, t345, t342);
+            let t348: Lanes<N> = Lanes::mul_add(t64, t345, t341);
+            let t349: Lanes<N> = Lanes::mul_add(t70, t345, t340);
+            let t350: Lanes<N> = Lanes::mul_add(t75, t345, t339);
+            let t351: Lanes<N> = Lanes::mul_add(t79, t345, t338);
+            let t352: Lanes<N> = Lanes::mul_add(-t83, t344, t346);
+            let t353: Lanes<N> = Lanes::mul_add(-t89, t344, t347);
+            let t354: Lanes<N> = Lanes::mul_add(-t95, t344, t348);
+            let t355: Lanes<N> = Lanes::mul_add(-t99, t344, t350);
+            let t356: Lanes<N> = Lanes::mul_add(t102, t344, t351);
+            let t357: Lanes<N> = Lanes::mul_add(-t106, t352, t353);
+            let t358: Lanes<N> = Lanes::mul_add(-t112, t352, t354);
+            let t359: Lanes<N> = Lanes::mul_add(t117, t352, t349);
+            let t360: Lanes<N> = Lanes::mul_add(-t122, t352, t355);
+            let t361: Lanes<N> = Lanes::mul_add(-t125, t352, t356);
+            let t362: Lanes<N> = Lanes::mul_add(-t128, t357, t358);
+            let t363: Lanes<N> = Lanes::mul_add(-t133, t357, t359);
+            let t364: Lanes<N> = Lanes::mul_add(-t137, t357, t360);
+            let t365: Lanes<N> = Lanes::mul_add(-t140, t357, t361);
+            let t366: Lanes<N> = Lanes::mul_add(-t143, t362, t363);
+            let t367: Lanes<N> = Lanes::mul_add(-t147, t362, t364);
+            let t368: Lanes<N> = Lanes::mul_add(-t150, t362, t365);
+            let t369: Lanes<N> = Lanes::mul_add(-t153, t366, t367);
+            let t370: Lanes<N> = Lanes::mul_add(-t156, t366, t368);
+            let t371: Lanes<N> = Lanes::mul_add(-t159, t369, t370);
+            let t372: Lanes<N> = t161 * t371;
+            let t373: Lanes<N> = t159 * t372;
+            let t374: Lanes<N> = Lanes::mul_add(t158, t369, -t373);
+            let t375: Lanes<N> = t156 * t372;
+            let t376: Lanes<N> = Lanes::mul_add(t152, t366, -t375);
+            let t377: Lanes<N> = Lanes::mul_add(-t153, t374, t376);
+            let t378: Lanes<N> = t150 * t372;
+            let t379: Lanes<N> = Lanes::mul_add(t142, t362, -t378);
+            let t380: Lanes<N> = Lanes::mul_add(-t147, t374, t379);
+            let t381: Lanes<N> = Lanes::mul_add(-t143, t377, t380);
+            let t382: Lanes<N> = t140 * t372;
+            let t383: Lanes<N> = Lanes::mul_add(t127, t357, -t382);
+            let t384: Lanes<N> = Lanes::mul_add(-t137, t374, t383);
+            let t385: Lanes<N> = Lanes::mul_add(-t133, t377, t384);
+            let t386: Lanes<N> = Lanes::mul_add(-t128, t381, t385);
+            let t387: Lanes<N> = t125 * t372;
+            let t388: Lanes<N> = Lanes::mul_add(t105, t352, -t387);
+            let t389: Lanes<N> = Lanes::mul_add(-t122, t374, t388);
+            let t390: Lanes<N> = Lanes::mul_add(t117, t377, t389);
+            let t391: Lanes<N> = Lanes::mul_add(-t112, t381, t390);
+            let t392: Lanes<N> = Lanes::mul_add(-t106, t386, t391);
+            let t393: Lanes<N> = t102 * t372;
+            let t394: Lanes<N> = Lanes::mul_add(t82, t344, t393);
+            let t395: Lanes<N> = Lanes::mul_add(-t99, t374, t394);
+            let t396: Lanes<N> = Lanes::mul_add(-t95, t381, t395);
+            let t397: Lanes<N> = Lanes::mul_add(-t89, t386, t396);
+            let t398: Lanes<N> = Lanes::mul_add(-t83, t392, t397);
+            let t399: Lanes<N> = t79 * t372;
+            let t400: Lanes<N> = Lanes::mul_add(
+                Lanes::splat(8.51063829787234),
+                t345,
+                t399,
+            );
+            let t401: Lanes<N> = Lanes::mul_add(t75, t374, t400);
+            let t402: Lanes<N> = Lanes::mul_add(t70, t377, t401);
+            let t403: Lanes<N> = Lanes::mul_add(t64, t381, t402);
+            let t404: Lanes<N> = Lanes::mul_add(-t59, t386, t403);
+            let t405: Lanes<N> = Lanes::mul_add(t51, t392, t404);
+            {
+                let o = l;
+                assert_eq!(o.len(), 64);
+                o[0] = t161;
+                o[9] = t158;
+                o[1] = t159;
+                o[18] = t152;
+                o[10] = t153;
+                o[2] = t156;
+                o[27] = t142;
+                o[19] = t143;
+                o[11] = t147;
+                o[3] = t150;
+                o[36] = t127;
+                o[28] = t128;
+                o[20] = t133;
+                o[12] = t137;
+                o[4] = t140;
+                o[45] = t105;
+                o[37] = t106;
+                o[29] = t112;
+                o[21] = t118;
+                o[13] = t122;
+                o[5] = t125;
+                o[54] = t82;
+                o[46] = t83;
+                o[38] = t89;
+                o[30] = t95;
+                o[22] = Lanes::splat(0.0);
+                o[14] = t99;
+                o[6] = t103;
+                o[63] = Lanes::splat(8.51063829787234);
+                o[55] = Lanes::splat(0.0);
+                o[47] = t52;
+                o[39] = t59;
+                o[31] = t65;
+                o[23] = t71;
+                o[15] = t76;
+                o[7] = t80;
+            }
+            {
+                let o = acc;
+                o[0] = t372;
+                o[1] = t374;
+                o[2] = t377;
+                o[3] = t381;
+                o[4] = t386;
+                o[5] = t392;
+                o[6] = t398;
+                o[7] = t405;
+            }
+        }
+        /**Writes the L^T D L factors of M along the kinematic tree into `l` (L below the diagonal, 1/D on it; the layout of `TreeFactorization`).
+
+Operation count per lane: 0 add, 28 mul, 84 fma, 8 div, 0 neg, 0 sin_cos (204 flops).*/
+        #[allow(clippy::all, unused_parens, unused_variables, non_snake_case)]
+        pub fn factor_mass_matrix<const N: usize>(
+            m: &[spacearm_core::lanes::Lanes<N>],
+            l: &mut [spacearm_core::lanes::Lanes<N>],
+        )
+        where
+            LaneCount<N>: SupportedLaneCount,
+        {
+            assert_eq!(m.len(), 64);
+            assert_eq!(l.len(), 64);
+            let t0: Lanes<N> = Lanes::splat(1.0) / m[63];
+            let t1: Lanes<N> = m[55] * t0;
+            let t2: Lanes<N> = Lanes::mul_add(-m[55], t1, m[54]);
+            let t3: Lanes<N> = Lanes::mul_add(-m[47], t1, m[46]);
+            let t4: Lanes<N> = Lanes::mul_add(-m[39], t1, m[38]);
+            let t5: Lanes<N> = Lanes::mul_add(-m[31], t1, m[30]);
+            let t6: Lanes<N> = Lanes::mul_add(-m[23], t1, m[22]);
+            let t7: Lanes<N> = Lanes::mul_add(-m[15], t1, m[14]);
+            let t8: Lanes<N> = Lanes::mul_add(-m[7], t1, m[6]);
+            let t9: Lanes<N> = m[47] * t0;
+            let t10: Lanes<N> = Lanes::mul_add(-m[47], t9, m[45]);
+            let t11: Lanes<N> = Lanes::mul_add(-m[39], t9, m[37]);
+            let t12: Lanes<N> = Lanes::mul_add(-m[31], t9, m[29]);
+            let t13: Lanes<N> = Lanes::mul_add(-m[23], t9, m[21]);
+            let t14: Lanes<N> = Lanes::mul_add(-m[15], t9, m[13]);
+            let t15: Lanes<N> = Lanes::mul_add(-m[7], t9, m[5]);
+            let t16: Lanes<N> = m[39] * t0;
+            let t17: Lanes<N> = Lanes::mul_add(-m[39], t16, m[36]);
+            let t18: Lanes<N> = Lanes::mul_add(-m[31], t16, m[28]);
+            let t19: Lanes<N> = Lanes::mul_add(-m[23], t16, m[20]);
+            let t20: Lanes<N> = Lanes::mul_add(-m[15], t16, m[12]);
+            let t21: Lanes<N> = Lanes::mul_add(-m[7], t16, m[4]);
+            let t22: Lanes<N> = m[31] * t0;
+            let t23: Lanes<N> = Lanes::mul_add(-m[31], t22, m[27]);
+            let t24: Lanes<N> = Lanes::mul_add(-m[23], t22, m[19]);
+            let t25: Lanes<N> = Lanes::mul_add(-m[15], t22, m[11]);
+            let t26: Lanes<N> = Lanes::mul_add(-m[7], t22, m[3]);
+            let t27: Lanes<N> = m[23] * t0;
+            let t28: Lanes<N> = Lanes::mul_add(-m[23], t27, m[18]);
+            let t29: Lanes<N> = Lanes::mul_add(-m[15], t27, m[10]);
+            let t30: Lanes<N> = Lanes::mul_add(-m[7], t27, m[2]);
+            let t31: Lanes<N> = m[15] * t0;
+            let t32: Lanes<N> = Lanes::mul_add(-m[15], t31, m[9]);
+            let t33: Lanes<N> = Lanes::mul_add(-m[7], t31, m[1]);
+            let t34: Lanes<N> = m[7] * t0;
+            let t35: Lanes<N> = Lanes::mul_add(-m[7], t34, m[0]);
+            let t36: Lanes<N> = Lanes::splat(1.0) / t2;
+            let t37: Lanes<N> = t3 * t36;
+            let t38: Lanes<N> = Lanes::mul_add(-t3, t37, t10);
+            let t39: Lanes<N> = Lanes::mul_add(-t4, t37, t11);
+            let t40: Lanes<N> = Lanes::mul_add(-t5, t37, t12);
+            let t41: Lanes<N> = Lanes::mul_add(-t6, t37, t13);
+            let t42: Lanes<N> = Lanes::mul_add(-t7, t37, t14);
+            let t43: Lanes<N> = Lanes::mul_add(-t8, t37, t15);
+            let t44: Lanes<N> = t4 * t36;
+            let t45: Lanes<N> = Lanes::mul_add(-t4, t44, t17);
+            let t46: Lanes<N> = Lanes::mul_add(-t5, t44, t18);
+            let t47: Lanes<N> = Lanes::mul_add(-t6, t44, t19);
+            let t48: Lanes<N> = Lanes::mul_add(-t7, t44, t20);
+            let t49: Lanes<N> = Lanes::mul_add(-t8, t44, t21);
+            let t50: Lanes<N> = t5 * t36;
+            let t51: Lanes<N> = Lanes::mul_add(-t5, t50, t23);
+            let t52: Lanes<N> = Lanes::mul_add(-t6, t50, t24);
+            let t53: Lanes<N> = Lanes::mul_add(-t7, t50, t25);
+            let t54: Lanes<N> = Lanes::mul_add(-t8, t50, t26);
+            let t55: Lanes<N> = t6 * t36;
+            let t56: Lanes<N> = Lanes::mul_add(-t6, t55, t28);
+            let t57: Lanes<N> = Lanes::mul_add(-t7, t55, t29);
+            let t58: Lanes<N> = Lanes::mul_add(-t8, t55, t30);
+            let t59: Lanes<N> = t7 * t36;
+            let t60: Lanes<N> = Lanes::mul_add(-t7, t59, t32);
+            let t61: Lanes<N> = Lanes::mul_add(-t8, t59, t33);
+            let t62: Lanes<N> = t8 * t36;
+            let t63: Lanes<N> = Lanes::mul_add(-t8, t62, t35);
+            let t64: Lanes<N> = Lanes::splat(1.0) / t38;
+            let t65: Lanes<N> = t39 * t64;
+            let t66: Lanes<N> = Lanes::mul_add(-t39, t65, t45);
+            let t67: Lanes<N> = Lanes::mul_add(-t40, t65, t46);
+            let t68: Lanes<N> = Lanes::mul_add(-t41, t65, t47);
+            let t69: Lanes<N> = Lanes::mul_add(-t42, t65, t48);
+            let t70: Lanes<N> = Lanes::mul_add(-t43, t65, t49);
+            let t71: Lanes<N> = t40 * t64;
+            let t72: Lanes<N> = Lanes::mul_add(-t40, t71, t51);
+            let t73: Lanes<N> = Lanes::mul_add(-t41, t71, t52);
+            let t74: Lanes<N> = Lanes::mul_add(-t42, t71, t53);
+            let t75: Lanes<N> = Lanes::mul_add(-t43, t71, t54);
+            let t76: Lanes<N> = t41 * t64;
+            let t77: Lanes<N> = Lanes::mul_add(-t41, t76, t56);
+            let t78: Lanes<N> = Lanes::mul_add(-t42, t76, t57);
+            let t79: Lanes<N> = Lanes::mul_add(-t43, t76, t58);
+            let t80: Lanes<N> = t42 * t64;
+            let t81: Lanes<N> = Lanes::mul_add(-t42, t80, t60);
+            let t82: Lanes<N> = Lanes::mul_add(-t43, t80, t61);
+            let t83: Lanes<N> = t43 * t64;
+            let t84: Lanes<N> = Lanes::mul_add(-t43, t83, t63);
+            let t85: Lanes<N> = Lanes::splat(1.0) / t66;
+            let t86: Lanes<N> = t67 * t85;
+            let t87: Lanes<N> = Lanes::mul_add(-t67, t86, t72);
+            let t88: Lanes<N> = Lanes::mul_add(-t68, t86, t73);
+            let t89: Lanes<N> = Lanes::mul_add(-t69, t86, t74);
+            let t90: Lanes<N> = Lanes::mul_add(-t70, t86, t75);
+            let t91: Lanes<N> = t68 * t85;
+            let t92: Lanes<N> = Lanes::mul_add(-t68, t91, t77);
+            let t93: Lanes<N> = Lanes::mul_add(-t69, t91, t78);
+            let t94: Lanes<N> = Lanes::mul_add(-t70, t91, t79);
+            let t95: Lanes<N> = t69 * t85;
+            let t96: Lanes<N> = Lanes::mul_add(-t69, t95, t81);
+            let t97: Lanes<N> = Lanes::mul_add(-t70, t95, t82);
+            let t98: Lanes<N> = t70 * t85;
+            let t99: Lanes<N> = Lanes::mul_add(-t70, t98, t84);
+            let t100: Lanes<N> = Lanes::splat(1.0) / t87;
+            let t101: Lanes<N> = t88 * t100;
+            let t102: Lanes<N> = Lanes::mul_add(-t88, t101, t92);
+            let t103: Lanes<N> = Lanes::mul_add(-t89, t101, t93);
+            let t104: Lanes<N> = Lanes::mul_add(-t90, t101, t94);
+            let t105: Lanes<N> = t89 * t100;
+            let t106: Lanes<N> = Lanes::mul_add(-t89, t105, t96);
+            let t107: Lanes<N> = Lanes::mul_add(-t90, t105, t97);
+            let t108: Lanes<N> = t90 * t100;
+            let t109: Lanes<N> = Lanes::mul_add(-t90, t108, t99);
+            let t110: Lanes<N> = Lanes::splat(1.0) / t102;
+            let t111: Lanes<N> = t103 * t110;
+            let t112: Lanes<N> = Lanes::mul_add(-t103, t111, t106);
+            let t113: Lanes<N> = Lanes::mul_add(-t104, t111, t107);
+            let t114: Lanes<N> = t104 * t110;
+            let t115: Lanes<N> = Lanes::mul_add(-t104, t114, t109);
+            let t116: Lanes<N> = Lanes::splat(1.0) / t112;
+            let t117: Lanes<N> = t113 * t116;
+            let t118: Lanes<N> = Lanes::mul_add(-t113, t117, t115);
+            let t119: Lanes<N> = Lanes::splat(1.0) / t118;
+            {
+                let o = l;
+                o[0] = t119;
+                o[9] = t116;
+                o[1] = t117;
+                o[18] = t110;
+                o[10] = t111;
+                o[2] = t114;
+                o[27] = t100;
+                o[19] = t101;
+                o[11] = t105;
+                o[3] = t108;
+                o[36] = t85;
+                o[28] = t86;
+                o[20] = t91;
+                o[12] = t95;
+                o[4] = t98;
+                o[45] = t64;
+                o[37] = t65;
+                o[29] = t71;
+                o[21] = t76;
+                o[13] = t80;
+                o[5] = t83;
+                o[54] = t36;
+                o[46] = t37;
+                o[38] = t44;
+                o[30] = t50;
+                o[22] = t55;
+                o[14] = t59;
+                o[6] = t62;
+                o[63] = t0;
+                o[55] = t1;
+                o[47] = t9;
+                o[39] = t16;
+                o[31] = t22;
+                o[23] = t27;
+                o[15] = t31;
+                o[7] = t34;
+            }
+        }
+        /**Solves M x = b in place (`x` holds b on entry) with the factors of `factor_mass_matrix`.
+
+Operation count per lane: 0 add, 8 mul, 56 fma, 0 div, 0 neg, 0 sin_cos (120 flops).*/
+        #[allow(clippy::all, unused_parens, unused_variables, non_snake_case)]
+        pub fn solve_mass_matrix<const N: usize>(
+            l: &[spacearm_core::lanes::Lanes<N>],
+            x: &mut [spacearm_core::lanes::Lanes<N>],
+        )
+        where
+            LaneCount<N>: SupportedLaneCount,
+        {
+            assert_eq!(l.len(), 64);
+            let b: [Lanes<N>; 8] = (&*x).try_into().expect("x has nv values");
+            let t0: Lanes<N> = Lanes::mul_add(-l[55], b[7], b[6]);
+            let t1: Lanes<N> = Lanes::mul_add(-l[47], b[7], b[5]);
+            let t2: Lanes<N> = Lanes::mul_add(-l[39], b[7], b[4]);
+            let t3: Lanes<N> = Lanes::mul_add(-l[31], b[7], b[3]);
+            let t4: Lanes<N> = Lanes::mul_add(-l[23], b[7], b[2]);
+            let t5: Lanes<N> = Lanes::mul_add(-l[15], b[7], b[1]);
+            let t6: Lanes<N> = Lanes::mul_add(-l[7], b[7], b[0]);
+            let t7: Lanes<N> = Lanes::mul_add(-l[46], t0, t1);
+            let t8: Lanes<N> = Lanes::mul_add(-l[38], t0, t2);
+            let t9: Lanes<N> = Lanes::mul_add(-l[30], t0, t3);
+            let t10: Lanes<N> = Lanes::mul_add(-l[22], t0, t4);
+            let t11: Lanes<N> = Lanes::mul_add(-l[14], t0, t5);
+            let t12: Lanes<N> = Lanes::mul_add(-l[6], t0, t6);
+            let t13: Lanes<N> = Lanes::mul_add(-l[37], t7, t8);
+            let t14: Lanes<N> = Lanes::mul_add(-l[29], t7, t9);
+            let t15: Lanes<N> = Lanes::mul_add(-l[21], t7, t10);
+            let t16: Lanes<N> = Lanes::mul_add(-l[13], t7, t11);
+            let t17: Lanes<N> = Lanes::mul_add(-l[5], t7, t12);
+            let t18: Lanes<N> = Lanes::mul_add(-l[28], t13, t14);
+            let t19: Lanes<N> = Lanes::mul_add(-l[20], t13, t15);
+            let t20: Lanes<N> = Lanes::mul_add(-l[12], t13, t16);
+            let t21: Lanes<N> = Lanes::mul_add(-l[4], t13, t17);
+            let t22: Lanes<N> = Lanes::mul_add(-l[19], t18, t19);
+            let t23: Lanes<N> = Lanes::mul_add(-l[11], t18, t20);
+            let t24: Lanes<N> = Lanes::mul_add(-l[3], t18, t21);
+            let t25: Lanes<N> = Lanes::mul_add(-l[10], t22, t23);
+            let t26: Lanes<N> = Lanes::mul_add(-l[2], t22, t24);
+            let t27: Lanes<N> = Lanes::mul_add(-l[1], t25, t26);
+            let t28: Lanes<N> = l[0] * t27;
+            let t29: Lanes<N> = l[1] * t28;
+            let t30: Lanes<N> = Lanes::mul_add(l[9], t25, -t29);
+            let t31: Lanes<N> = l[2] * t28;
+            let t32: Lanes<N> = Lanes::mul_add(l[18], t22, -t31);
+            let t33: Lanes<N> = Lanes::mul_add(-l[10], t30, t32);
+            let t34: Lanes<N> = l[3] * t28;
+            let t35: Lanes<N> = Lanes::mul_add(l[27], t18, -t34);
+            let t36: Lanes<N> = Lanes::mul_add(-l[11], t30, t35);
+            let t37: Lanes<N> = Lanes::mul_add(-l[19], t33, t36);
+            let t38: Lanes<N> = l[4] * t28;
+            let t39: Lanes<N> = Lanes::mul_add(l[36], t13, -t38);
+            let t40: Lanes<N> = Lanes::mul_add(-l[12], t30, t39);
+            let t41: Lanes<N> = Lanes::mul_add(-l[20], t33, t40);
+            let t42: Lanes<N> = Lanes::mul_add(-l[28], t37, t41);
+            let t43: Lanes<N> = l[5] * t28;
+            let t44: Lanes<N> = Lanes::mul_add(l[45], t7, -t43);
+            let t45: Lanes<N> = Lanes::mul_add(-l[13], t30, t44);
+            let t46: Lanes<N> = Lanes::mul_add(-l[21], t33, t45);
+            let t47: Lanes<N> = Lanes::mul_add(-l[29], t37, t46);
+            let t48: Lanes<N> = Lanes::mul_add(-l[37], t42, t47);
+            let t49: Lanes<N> = l[6] * t28;
+            let t50: Lanes<N> = Lanes::mul_add(l[54], t0, -t49);
+            let t51: Lanes<N> = Lanes::mul_add(-l[14], t30, t50);
+            let t52: Lanes<N> = Lanes::mul_add(-l[22], t33, t51);
+            let t53: Lanes<N> = Lanes::mul_add(-l[30], t37, t52);
+            let t54: Lanes<N> = Lanes::mul_add(-l[38], t42, t53);
+            let t55: Lanes<N> = Lanes::mul_add(-l[46], t48, t54);
+            let t56: Lanes<N> = l[7] * t28;
+            let t57: Lanes<N> = Lanes::mul_add(l[63], b[7], -t56);
+            let t58: Lanes<N> = Lanes::mul_add(-l[15], t30, t57);
+            let t59: Lanes<N> = Lanes::mul_add(-l[23], t33, t58);
+            let t60: Lanes<N> = Lanes::mul_add(-l[31], t37, t59);
+            let t61: Lanes<N> = Lanes::mul_add(-l[39], t42, t60);
+            let t62: Lanes<N> = Lanes::mul_add(-l[47], t48, t61);
+            let t63: Lanes<N> = Lanes::mul_add(-l[55], t55, t62);
+            {
+                let o = x;
+                o[0] = t28;
+                o[1] = t30;
+                o[2] = t33;
+                o[3] = t37;
+                o[4] = t42;
+                o[5] = t48;
+                o[6] = t55;
+                o[7] = t63;
+            }
+        }
+    }
 }

@@ -1,0 +1,379 @@
+//! N independent states at once on the SIMD lanes of the CPU.
+//!
+//! [`Lanes<N>`] holds one `f64` per lane; every operation acts on each lane
+//! exactly as the scalar generated code acts on an `f64`: IEEE `+ - * /`
+//! and negation, [`Lanes::mul_add`] as [`crate::scalar::mul_add`] (one FMA iff the
+//! build's CPU has one), and [`sin_cos`] as [`trig::sin_cos`]. Lane `i` of a
+//! lane function's result is therefore bit for bit the scalar function's
+//! result on lane `i` of the inputs. The vectors are `wide`'s `f64x4` and
+//! `f64x8`: one AVX2 or AVX-512 register where the build's CPU has it (the
+//! instruction set is chosen where the build runs, `target-cpu=native`),
+//! else two narrower registers or plain `f64`s.
+//!
+//! Data is a structure of arrays: `q: &[Lanes<N>]` holds joint `k` of every
+//! state in `q[k]`, so a matrix is a slice of `Lanes` in the layout of the
+//! scalar matrix.
+
+use std::fmt;
+use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
+
+use crate::Model;
+use crate::dynamics::kinematics::Pose;
+use crate::trig;
+
+/// The lane counts [`Lanes`] supports (see [`SupportedLaneCount`]).
+pub struct LaneCount<const N: usize>;
+
+/// A lane count with a SIMD vector of its own (4 and 8).
+pub trait SupportedLaneCount: sealed::Sealed {
+    /// `N` `f64`s in a SIMD vector, aligned to its size.
+    type Vector: Copy
+        + Add<Output = Self::Vector>
+        + Sub<Output = Self::Vector>
+        + Mul<Output = Self::Vector>
+        + Div<Output = Self::Vector>
+        + Neg<Output = Self::Vector>;
+
+    /// `value` in every lane.
+    fn splat(value: f64) -> Self::Vector;
+
+    /// The vector of `values` (`N` of them).
+    fn load(values: &[f64]) -> Self::Vector;
+
+    /// Writes the lanes of `v` into `out` (`N` of them).
+    fn store(v: Self::Vector, out: &mut [f64]);
+
+    /// `a b + c` with one rounding per lane (an FMA instruction).
+    fn fused_mul_add(a: Self::Vector, b: Self::Vector, c: Self::Vector) -> Self::Vector;
+}
+
+mod sealed {
+    pub trait Sealed {}
+    impl Sealed for super::LaneCount<4> {}
+    impl Sealed for super::LaneCount<8> {}
+}
+
+macro_rules! lane_count {
+    ($n:literal, $vector:ty) => {
+        impl SupportedLaneCount for LaneCount<$n> {
+            type Vector = $vector;
+
+            #[inline(always)]
+            fn splat(value: f64) -> $vector {
+                <$vector>::splat(value)
+            }
+
+            #[inline(always)]
+            fn load(values: &[f64]) -> $vector {
+                <$vector>::new(values.try_into().expect(concat!($n, " lanes")))
+            }
+
+            #[inline(always)]
+            fn store(v: $vector, out: &mut [f64]) {
+                out.copy_from_slice(&v.to_array());
+            }
+
+            #[inline(always)]
+            fn fused_mul_add(a: $vector, b: $vector, c: $vector) -> $vector {
+                a.mul_add(b, c)
+            }
+        }
+    };
+}
+
+lane_count!(4, wide::f64x4);
+lane_count!(8, wide::f64x8);
+
+/// One `f64` per lane.
+#[derive(Clone, Copy)]
+pub struct Lanes<const N: usize>(<LaneCount<N> as SupportedLaneCount>::Vector)
+where
+    LaneCount<N>: SupportedLaneCount;
+
+impl<const N: usize> Lanes<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    /// Lane `i` holds `values[i]`.
+    #[inline(always)]
+    pub fn new(values: [f64; N]) -> Self {
+        Lanes(LaneCount::<N>::load(&values))
+    }
+
+    /// `value` in every lane.
+    #[inline(always)]
+    pub fn splat(value: f64) -> Self {
+        Lanes(LaneCount::<N>::splat(value))
+    }
+
+    /// Lane `i` holds `f(i)`.
+    #[inline(always)]
+    pub fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
+        Self::new(std::array::from_fn(f))
+    }
+
+    /// The value of every lane.
+    #[inline(always)]
+    pub fn to_array(self) -> [f64; N] {
+        let mut values = [0.0; N];
+        LaneCount::<N>::store(self.0, &mut values);
+        values
+    }
+
+    /// The value of lane `i`.
+    #[inline(always)]
+    pub fn lane(self, i: usize) -> f64 {
+        self.to_array()[i]
+    }
+
+    /// Sets lane `i` to `value`.
+    #[inline(always)]
+    pub fn set_lane(&mut self, i: usize, value: f64) {
+        let mut values = self.to_array();
+        values[i] = value;
+        *self = Self::new(values);
+    }
+
+    /// `a b + c` per lane, exactly as [`crate::scalar::mul_add`]: fused iff the
+    /// build's CPU has FMA.
+    #[inline(always)]
+    pub fn mul_add(a: Self, b: Self, c: Self) -> Self {
+        if cfg!(target_feature = "fma") {
+            Lanes(LaneCount::<N>::fused_mul_add(a.0, b.0, c.0))
+        } else {
+            a * b + c
+        }
+    }
+
+    /// `f64::sin_cos` per lane (the standard library's, as the scalar
+    /// generated code takes the sine and cosine of a computed angle).
+    #[inline]
+    pub fn sin_cos(x: Self) -> (Self, Self) {
+        let pairs = x.to_array().map(f64::sin_cos);
+        (Self::from_fn(|i| pairs[i].0), Self::from_fn(|i| pairs[i].1))
+    }
+
+    /// `f64::sin` per lane.
+    #[inline]
+    pub fn sin(x: Self) -> Self {
+        Self::new(x.to_array().map(f64::sin))
+    }
+
+    /// `f64::cos` per lane.
+    #[inline]
+    pub fn cos(x: Self) -> Self {
+        Self::new(x.to_array().map(f64::cos))
+    }
+}
+
+impl<const N: usize> Default for Lanes<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    fn default() -> Self {
+        Self::splat(0.0)
+    }
+}
+
+impl<const N: usize> fmt::Debug for Lanes<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_tuple("Lanes").field(&self.to_array()).finish()
+    }
+}
+
+macro_rules! binary {
+    ($trait:ident, $method:ident) => {
+        impl<const N: usize> $trait for Lanes<N>
+        where
+            LaneCount<N>: SupportedLaneCount,
+        {
+            type Output = Self;
+
+            #[inline(always)]
+            fn $method(self, other: Self) -> Self {
+                Lanes($trait::$method(self.0, other.0))
+            }
+        }
+    };
+}
+
+binary!(Add, add);
+binary!(Sub, sub);
+binary!(Mul, mul);
+binary!(Div, div);
+
+impl<const N: usize> Neg for Lanes<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    type Output = Self;
+
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Lanes(-self.0)
+    }
+}
+
+impl<const N: usize> AddAssign for Lanes<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    #[inline(always)]
+    fn add_assign(&mut self, other: Self) {
+        *self = *self + other;
+    }
+}
+
+/// `(sin x_k, cos x_k)` of every lane of every angle: [`trig::sin_cos`] of
+/// each angle's lanes, so lane `i` is the scalar generated code's value.
+#[inline]
+pub fn sin_cos<const K: usize, const N: usize>(x: [Lanes<N>; K]) -> ([Lanes<N>; K], [Lanes<N>; K])
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    let pairs = x.map(|a| trig::sin_cos(a.to_array()));
+    (pairs.map(|p| Lanes::new(p.0)), pairs.map(|p| Lanes::new(p.1)))
+}
+
+/// Per lane, whether tree factors (the layout of
+/// [`TreeFactorization`](crate::dynamics::TreeFactorization), `nv` x `nv`)
+/// have only positive, finite pivots: its `is_positive_definite` per lane.
+pub fn positive_definite<const N: usize>(factors: &[Lanes<N>], nv: usize) -> [bool; N]
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    assert_eq!(factors.len(), nv * nv, "factors of an nv x nv matrix");
+    let mut definite = [true; N];
+    for d in factors.iter().step_by(nv + 1) {
+        for (ok, inv) in definite.iter_mut().zip(d.to_array()) {
+            *ok &= inv > 0.0 && inv.is_finite();
+        }
+    }
+    definite
+}
+
+/// The Jacobians of one arm's tip per lane (the lane form of
+/// [`TipJacobian`](crate::TipJacobian), column-major).
+#[derive(Debug, Clone)]
+pub struct LaneTipJacobian<const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    /// Jb, 6 x 6.
+    pub base: [Lanes<N>; 36],
+    /// Jm, 6 x n_arm.
+    pub joints: Vec<Lanes<N>>,
+}
+
+/// What the lane `stage` function writes: the lane form of
+/// [`StageOut`](crate::dynamics::StageOut), in the same layouts.
+#[derive(Debug, Clone)]
+pub struct LaneStage<const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    /// nv x nv, column-major (both triangles).
+    pub m: Vec<Lanes<N>>,
+    /// nv x nv tree factors of M (the layout of `TreeFactorization`).
+    pub factors: Vec<Lanes<N>>,
+    /// C, nv.
+    pub c: Vec<Lanes<N>>,
+    /// Jb and Jm of every arm.
+    pub jacobians: Vec<LaneTipJacobian<N>>,
+    /// Tip poses in the base frame, one per arm.
+    pub tip_poses: Vec<Pose<Lanes<N>>>,
+}
+
+impl<const N: usize> LaneStage<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    /// Zeroed outputs for `model`.
+    pub fn for_model(model: &Model) -> Self {
+        let (nv, zero) = (model.nv(), Lanes::splat(0.0));
+        LaneStage {
+            m: vec![zero; nv * nv],
+            factors: vec![zero; nv * nv],
+            c: vec![zero; nv],
+            jacobians: model
+                .arms
+                .iter()
+                .map(|a| LaneTipJacobian {
+                    base: [zero; 36],
+                    joints: vec![zero; 6 * a.joints.len()],
+                })
+                .collect(),
+            tip_poses: vec![
+                Pose {
+                    rotation: [[zero; 3]; 3],
+                    origin: [zero; 3],
+                };
+                model.arms.len()
+            ],
+        }
+    }
+
+    /// Per lane, whether the last M was positive definite.
+    pub fn positive_definite(&self) -> [bool; N] {
+        positive_definite(&self.factors, self.c.len())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scalar;
+
+    #[test]
+    fn lanes_are_aligned_to_their_size() {
+        assert_eq!(std::mem::size_of::<Lanes<4>>(), 32);
+        assert_eq!(std::mem::align_of::<Lanes<4>>(), 32);
+        assert_eq!(std::mem::size_of::<Lanes<8>>(), 64);
+        assert_eq!(std::mem::align_of::<Lanes<8>>(), 64);
+    }
+
+    #[test]
+    fn every_operation_acts_per_lane_as_on_f64() {
+        let a = Lanes::<4>::new([1.5, -2.0, 1e300, 0.1]);
+        let b = Lanes::<4>::new([3.0, 0.7, 1e10, 0.2]);
+        let c = Lanes::<4>::new([-0.25, 4.0, -1e300, 0.3]);
+        for i in 0..4 {
+            let (x, y, z) = (a.lane(i), b.lane(i), c.lane(i));
+            assert_eq!((a + b).lane(i).to_bits(), (x + y).to_bits());
+            assert_eq!((a - b).lane(i).to_bits(), (x - y).to_bits());
+            assert_eq!((a * b).lane(i).to_bits(), (x * y).to_bits());
+            assert_eq!((a / b).lane(i).to_bits(), (x / y).to_bits());
+            assert_eq!((-a).lane(i).to_bits(), (-x).to_bits());
+            let fma = Lanes::mul_add(a, b, c).lane(i);
+            assert_eq!(fma.to_bits(), scalar::mul_add(x, y, z).to_bits());
+        }
+    }
+
+    #[test]
+    fn sin_cos_is_the_scalar_one_per_lane_including_the_fallback() {
+        let x = [
+            Lanes::<8>::new([0.0, 1.0, -3.0, 1e6, f64::NAN, 2.5, -1e9, 0.25]),
+            Lanes::<8>::splat(0.5),
+        ];
+        let (s, c) = sin_cos(x);
+        for (k, angle) in x.iter().enumerate() {
+            for i in 0..8 {
+                let (es, ec) = trig::sin_cos([angle.lane(i)]);
+                assert_eq!(s[k].lane(i).to_bits(), es[0].to_bits());
+                assert_eq!(c[k].lane(i).to_bits(), ec[0].to_bits());
+            }
+        }
+    }
+
+    #[test]
+    fn positive_definiteness_is_per_lane() {
+        let mut f = vec![Lanes::<4>::splat(1.0); 4];
+        f[3].set_lane(1, -1.0);
+        f[0].set_lane(2, f64::INFINITY);
+        f[1].set_lane(3, -5.0);
+        assert_eq!(positive_definite(&f, 2), [true, false, false, true]);
+    }
+}
