@@ -112,24 +112,37 @@ impl Snapshot {
         q: &[f64],
         eta: &[f64],
     ) {
+        self.begin_update(r0, attitude, eta);
+        let definite = dynamics.stage(q, eta, &mut self.stage_out());
+        self.finish_update(dynamics.model(), definite);
+    }
+
+    /// The first part of [`Snapshot::update`]: the base pose and eta.
+    pub fn begin_update(&mut self, r0: &Vector3<f64>, attitude: &UnitQuaternion<f64>, eta: &[f64]) {
         self.r0 = *r0;
         self.attitude = *attitude;
         self.rotation = *attitude.to_rotation_matrix().matrix();
         self.eta.copy_from_slice(eta);
-        self.positive_definite = dynamics.stage(
-            q,
-            eta,
-            &mut StageOut {
-                m: &mut self.m,
-                factors: &mut self.factors,
-                c: &mut self.c,
-                jacobians: &mut self.jacobians,
-                tip_poses: &mut self.tip_poses,
-            },
-        );
-        let model = dynamics.model();
+    }
+
+    /// Where the dynamics stage of [`Snapshot::update`] writes (M, its
+    /// factors, C, the Jacobians and the tip poses).
+    pub fn stage_out(&mut self) -> StageOut<'_> {
+        StageOut {
+            m: &mut self.m,
+            factors: &mut self.factors,
+            c: &mut self.c,
+            jacobians: &mut self.jacobians,
+            tip_poses: &mut self.tip_poses,
+        }
+    }
+
+    /// The last part of [`Snapshot::update`], once the stage is in: whether
+    /// M was positive definite, and the tips' motion.
+    pub fn finish_update(&mut self, model: &Model, positive_definite: bool) {
+        self.positive_definite = positive_definite;
         for (a, arm) in model.arms.iter().enumerate() {
-            let twist = self.jacobians[a].twist(eta, arm.joints.clone());
+            let twist = self.jacobians[a].twist(self.eta.as_slice(), arm.joints.clone());
             let pose = &self.tip_poses[a];
             let p = Vector3::from(pose.origin);
             let rb = Matrix3::from_fn(|i, j| pose.rotation[i][j]);

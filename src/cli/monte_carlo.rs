@@ -11,10 +11,13 @@ use spacearm_runtime::sim::Watchdog;
 use spacearm_runtime::study::output::{self, RUNS, STUDY, SUMMARY};
 use spacearm_runtime::study::retain::{self, History};
 use spacearm_runtime::study::scenario_runner::ScenarioRunner;
-use spacearm_runtime::study::{self, Columns, Row, RunCapture, Shard, Study, StudyError, StudyMeta, Summary};
+use spacearm_runtime::study::{
+    self, Columns, LaneStages, Row, RunCapture, Shard, Study, StudyError, StudyMeta, Summary,
+};
 
 use super::CliError;
 use crate::backend::{self, Backend};
+use crate::generated;
 use crate::output::table;
 use crate::study_plots;
 
@@ -53,6 +56,57 @@ pub struct Args {
     /// Step limit of one run (overrides `study.limits.steps`); reproducible, unlike the wall-time limit.
     #[arg(long, value_name = "STEPS", value_parser = clap::value_parser!(u64).range(1..))]
     pub max_steps: Option<u64>,
+    /// Captures per thread advanced in lockstep on SIMD lanes: 1 (one at a time), 4, 8, or auto (4 if the generated backend has lane functions for the robot, else 1). Every run gives the same row, bit for bit, at any lane count; lanes help a study of many captures of one robot (about 1.1x measured on capture_study.yaml, see README). Needs --backend generated; runs that are not captures run one at a time.
+    #[arg(long, value_name = "1|4|8|auto", default_value = "auto", value_parser = parse_lanes)]
+    pub lanes: LaneCount,
+}
+
+/// The `--lanes` of a study.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LaneCount {
+    /// 4 where the robot has lane functions, else 1.
+    Auto,
+    /// This many.
+    Exactly(usize),
+}
+
+fn parse_lanes(s: &str) -> Result<LaneCount, String> {
+    match s {
+        "auto" => Ok(LaneCount::Auto),
+        "1" | "4" | "8" => Ok(LaneCount::Exactly(s.parse().expect("a lane count"))),
+        _ => Err(format!("'{s}' is not a lane count: 1, 4, 8 or auto")),
+    }
+}
+
+/// The lane stage of the study's robot for `--lanes` (`None`: one run at a time).
+fn lane_stages(study: &Study, args: &Args) -> Result<Option<LaneStages>, CliError> {
+    let doc = &study.document;
+    let robot = doc
+        .parse_scenario(&doc.text)
+        .map_err(|e| CliError::Input(e.to_string()))?
+        .robot
+        .name;
+    let generated = args.backend == Backend::Generated;
+    let lanes = match args.lanes {
+        LaneCount::Auto if generated && generated::find_lanes::<4>(&robot).is_some() => 4,
+        LaneCount::Auto | LaneCount::Exactly(1) => return Ok(None),
+        LaneCount::Exactly(n) if !generated => {
+            return Err(CliError::Input(format!(
+                "--lanes {n}: lanes need --backend generated (or --lanes 1)"
+            )));
+        }
+        LaneCount::Exactly(n) => n,
+    };
+    let stages = match lanes {
+        4 => generated::find_lanes::<4>(&robot).map(|f| LaneStages::Four(f.stage)),
+        _ => generated::find_lanes::<8>(&robot).map(|f| LaneStages::Eight(f.stage)),
+    };
+    stages.map(Some).ok_or_else(|| {
+        CliError::Input(format!(
+            "--lanes {lanes}: robot '{robot}' of {} has no generated lane functions (use --lanes 1)",
+            doc.file
+        ))
+    })
 }
 
 fn positive_seconds(s: &str) -> Result<f64, String> {
@@ -196,7 +250,13 @@ pub fn run_study(args: &Args, observer: &dyn Observer) -> Result<StudyRun, CliEr
         observer.finished(row)
     };
     let start = Instant::now();
-    study::execute(&study, args.seed, &*runner, &columns, &todo, threads, &finished).map_err(study_error)?;
+    match lane_stages(&study, args)? {
+        Some(stages) => {
+            study::execute_in_lanes(&study, args.seed, &*runner, &columns, &todo, threads, stages, &finished)
+        }
+        None => study::execute(&study, args.seed, &*runner, &columns, &todo, threads, &finished),
+    }
+    .map_err(study_error)?;
     let wall_s = start.elapsed().as_secs_f64();
     prepared.sync().map_err(study_error)?;
     let (summary, rows) = output::finish(&dir).map_err(study_error)?;

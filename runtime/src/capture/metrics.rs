@@ -121,18 +121,18 @@ struct Tally {
 }
 
 /// A sink that measures a capture and forwards the logged samples.
-pub struct CaptureProbe<'a> {
-    log: &'a mut dyn Sink,
+pub struct CaptureProbe<L> {
+    log: L,
     decimation: usize,
     step: f64,
     steps: usize,
     tally: Tally,
 }
 
-impl<'a> CaptureProbe<'a> {
+impl<L: Sink> CaptureProbe<L> {
     /// A probe of a run of `steps` steps of `step` seconds that forwards
     /// every `decimation`-th sample (and the last) to `log`.
-    pub fn new(log: &'a mut dyn Sink, decimation: usize, step: f64, steps: usize) -> Self {
+    pub fn new(log: L, decimation: usize, step: f64, steps: usize) -> Self {
         CaptureProbe {
             log,
             decimation: decimation.max(1),
@@ -202,7 +202,7 @@ impl Tally {
     }
 }
 
-impl Sink for CaptureProbe<'_> {
+impl<L: Sink> Sink for CaptureProbe<L> {
     fn record(&mut self, sample: &Sample<'_>) {
         if let Some(world) = (sample.environment as &dyn Any).downcast_ref::<CaptureWorld>() {
             self.tally.record(sample, world);
@@ -257,7 +257,12 @@ pub struct CaptureReport {
     pub momentum_error: f64,
 }
 
-impl CaptureProbe<'_> {
+impl<L> CaptureProbe<L> {
+    /// The log the probe forwards to.
+    pub fn into_log(self) -> L {
+        self.log
+    }
+
     /// The report, from the probe's tally, the jets' counters and how the run ended.
     pub fn report(&self, fuel: Option<&FuelMetrics>, stopped: Option<String>, threshold_deg_s: f64) -> CaptureReport {
         let stopped_early = stopped.clone();

@@ -6,7 +6,7 @@
 use crate::capture::{CaptureProbe, CaptureReport};
 use crate::dynamics::Dynamics;
 use crate::scenario::Scenario;
-use crate::sim::{SimError, Simulation, Sink};
+use crate::sim::{Progress, SimError, Simulation, Sink};
 
 /// A capture run set up and ready to go.
 pub struct CaptureRun {
@@ -49,8 +49,54 @@ impl CaptureRun {
     pub fn run(&mut self, log: &mut dyn Sink) -> CaptureReport {
         let timing = self.sim.timing();
         let mut probe = CaptureProbe::new(log, self.decimation, timing.step, timing.steps);
-        let stopped = self.sim.run(&mut probe).err().map(|e| format!("the run stopped: {e}"));
+        let stopped = self.sim.run(&mut probe).err();
+        self.report(&probe, stopped)
+    }
+
+    /// The run stage by stage (for lockstep on SIMD lanes), logging to `log`.
+    pub fn stepped<L: Sink>(self, log: L) -> SteppedCapture<L> {
+        let timing = self.sim.timing();
+        SteppedCapture {
+            probe: CaptureProbe::new(log, self.decimation, timing.step, timing.steps),
+            run: self,
+        }
+    }
+
+    fn report<L>(&self, probe: &CaptureProbe<L>, stopped: Option<SimError>) -> CaptureReport {
         let fuel = self.sim.base_controller().map(|b| b.metrics());
+        let stopped = stopped.map(|e| format!("the run stopped: {e}"));
         probe.report(fuel, stopped, self.threshold_deg_s)
+    }
+}
+
+/// A capture run driven stage by stage: [`Simulation::begin_stage`], the
+/// dynamics stage, [`SteppedCapture::end_stage`], until it finishes or
+/// fails; then [`SteppedCapture::finish`]. The report is the one
+/// [`CaptureRun::run`] gives.
+pub struct SteppedCapture<L> {
+    run: CaptureRun,
+    probe: CaptureProbe<L>,
+}
+
+impl<L: Sink> SteppedCapture<L> {
+    /// The simulation.
+    pub fn simulation(&self) -> &Simulation {
+        &self.run.sim
+    }
+
+    /// The simulation, to begin a stage and to write its dynamics.
+    pub fn simulation_mut(&mut self) -> &mut Simulation {
+        &mut self.run.sim
+    }
+
+    /// Completes the current stage (see [`Simulation::end_stage`]).
+    pub fn end_stage(&mut self) -> Result<Progress, SimError> {
+        self.run.sim.end_stage(&mut self.probe)
+    }
+
+    /// The report of the run, `stopped` by an error or not, and its log.
+    pub fn finish(self, stopped: Option<SimError>) -> (CaptureReport, L) {
+        let report = self.run.report(&self.probe, stopped);
+        (report, self.probe.into_log())
     }
 }

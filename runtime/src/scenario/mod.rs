@@ -44,7 +44,7 @@ use std::path::PathBuf;
 
 use nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3, Vector6};
 
-pub use capture_run::CaptureRun;
+pub use capture_run::{CaptureRun, SteppedCapture};
 
 /// Why a scenario could not be read: the input error of every reader (one
 /// line naming the file, the field and, where the YAML parser gives it, the

@@ -9,7 +9,10 @@
 //!
 //! A step can be split: the caller evaluates k1 itself (the simulator does,
 //! to sample the controller and log at the step's start from the same
-//! evaluation) and [`Rk4::complete`] does the rest.
+//! evaluation) and [`Rk4::complete`] does the rest. A caller that evaluates
+//! the stages itself (the simulator, to batch the dynamics of several runs
+//! on SIMD lanes) walks them with [`Rk4::prepare`], [`Rk4::stage`] and
+//! [`Rk4::finish`], the code [`Rk4::complete`] runs.
 
 /// A system y' = f(t, y).
 pub trait OdeSystem {
@@ -61,18 +64,64 @@ impl Rk4 {
         h: f64,
         y: &mut [f64],
     ) -> Result<(), S::Error> {
-        axpy(&mut self.stage, y, 0.5 * h, &self.k1);
-        sys.rate(t + 0.5 * h, &self.stage, &mut self.k2)?;
-        axpy(&mut self.stage, y, 0.5 * h, &self.k2);
-        sys.rate(t + 0.5 * h, &self.stage, &mut self.k3)?;
-        axpy(&mut self.stage, y, h, &self.k3);
-        sys.rate(t + h, &self.stage, &mut self.k4)?;
+        for i in 1..Self::STAGES {
+            self.prepare(i, h, y);
+            let (point, rate) = self.stage(i, y);
+            sys.rate(t + Self::offset(i, h), point, rate)?;
+        }
+        self.finish(h, y);
+        Ok(())
+    }
+
+    /// Stages of a step.
+    pub const STAGES: usize = 4;
+
+    /// Time of stage `i` from the step's start: 0, h/2, h/2, h.
+    pub fn offset(i: usize, h: f64) -> f64 {
+        if i == Self::STAGES - 1 {
+            h
+        } else if i > 0 {
+            0.5 * h
+        } else {
+            0.0
+        }
+    }
+
+    /// Writes the state of stage `i` >= 1 (y + h/2 k1, y + h/2 k2, y + h k3)
+    /// into the stage buffer; stage 0 is y itself.
+    pub fn prepare(&mut self, i: usize, h: f64, y: &[f64]) {
+        match i {
+            1 => axpy(&mut self.stage, y, 0.5 * h, &self.k1),
+            2 => axpy(&mut self.stage, y, 0.5 * h, &self.k2),
+            3 => axpy(&mut self.stage, y, h, &self.k3),
+            _ => {}
+        }
+    }
+
+    /// The state of stage `i` (y for stage 0, else the prepared buffer) and
+    /// where its rate k_(i+1) goes.
+    pub fn stage<'a>(&'a mut self, i: usize, y: &'a [f64]) -> (&'a [f64], &'a mut [f64]) {
+        let k = match i {
+            0 => &mut self.k1,
+            1 => &mut self.k2,
+            2 => &mut self.k3,
+            _ => &mut self.k4,
+        };
+        (if i == 0 { y } else { &self.stage }, k)
+    }
+
+    /// The state of stage `i` alone.
+    pub fn point<'a>(&'a self, i: usize, y: &'a [f64]) -> &'a [f64] {
+        if i == 0 { y } else { &self.stage }
+    }
+
+    /// y += h/6 (k1 + 2 k2 + 2 k3 + k4), once every stage's rate is in.
+    pub fn finish(&mut self, h: f64, y: &mut [f64]) {
         let w = h / 6.0;
         let stages = self.k1.iter().zip(&self.k2).zip(&self.k3).zip(&self.k4);
         for (y, (((k1, k2), k3), k4)) in y.iter_mut().zip(stages) {
             *y += w * (k1 + 2.0 * (k2 + k3) + k4);
         }
-        Ok(())
     }
 }
 

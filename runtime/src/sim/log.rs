@@ -74,6 +74,21 @@ impl Sink for () {
     fn record(&mut self, _sample: &Sample<'_>) {}
 }
 
+impl<S: Sink + ?Sized> Sink for &mut S {
+    fn record(&mut self, sample: &Sample<'_>) {
+        (**self).record(sample);
+    }
+}
+
+/// A sink or none.
+impl<S: Sink> Sink for Option<S> {
+    fn record(&mut self, sample: &Sample<'_>) {
+        if let Some(s) = self {
+            s.record(sample);
+        }
+    }
+}
+
 /// Column ranges of a [`Recorder`] row.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RowLayout {

@@ -26,5 +26,5 @@ pub mod state;
 
 pub use loads::{ControlStep, Environment, ExternalLoads, Load, LoadFrame, LoadKind, ScheduledLoads, StageTime};
 pub use log::{Recorder, Sample, Sink};
-pub use simulator::{ControlRate, SimError, Simulation, Timing, Watchdog};
+pub use simulator::{ControlRate, Progress, SimError, Simulation, Timing, Watchdog};
 pub use state::{InitialConditions, StateLayout, StateView};

@@ -27,14 +27,14 @@
 
 use nalgebra::Vector3;
 
-use super::integrator::{OdeSystem, Rk4};
+use super::integrator::Rk4;
 use super::loads::{ControlStep, Environment, ExternalLoads, StageTime};
 use super::log::{Sample, Sink};
 use super::state::{InitialConditions, StateLayout, StateView, normalize_quaternion};
 use crate::control::base::{BaseController, BaseFeedback, BaseReference};
 use crate::control::{ControlError, ControlInput, JointController, TipDeviation, TipReference};
 use crate::dynamics::momentum::{base_momentum, inertial_momentum};
-use crate::dynamics::{Dynamics, base_pose_rate};
+use crate::dynamics::{Dynamics, StageOut, base_pose_rate};
 use crate::model::Model;
 use crate::snapshot::Snapshot;
 
@@ -227,18 +227,32 @@ impl Plant {
     }
 }
 
-impl OdeSystem for Plant {
-    type Error = SimError;
-
-    fn rate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SimError> {
+impl Plant {
+    /// The part of f(t, y) before the dynamics stage: the finiteness check
+    /// and the base pose and eta of the snapshot.
+    fn begin_rate(&mut self, t: f64, y: &[f64]) -> Result<(), SimError> {
         if !y.iter().all(|x| x.is_finite()) {
             return Err(SimError::NonFinite { t });
         }
+        let state = StateView::new(self.layout, y);
+        self.snapshot.begin_update(&state.r0(), &state.attitude(), state.eta());
+        Ok(())
+    }
+
+    /// The dynamics stage of f(t, y) on the plant's own backend.
+    fn evaluate_stage(&mut self, y: &[f64]) {
+        let state = StateView::new(self.layout, y);
+        let (q, eta) = (state.q(), state.eta());
+        let definite = self.dynamics.stage(q, eta, &mut self.snapshot.stage_out());
+        self.snapshot.finish_update(self.dynamics.model(), definite);
+    }
+
+    /// The part of f(t, y) after the dynamics stage: loads, environment,
+    /// controller, forward dynamics and the rates into `dy`.
+    fn end_rate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SimError> {
         let layout = self.layout;
         let state = StateView::new(layout, y);
         let (q, eta) = (state.q(), state.eta());
-        self.snapshot
-            .update(&mut *self.dynamics, &state.r0(), &state.attitude(), q, eta);
         self.loads.clear();
         let (robot_rates, env_rates) = dy.split_at_mut(layout.extra().start);
         let at = StageTime {
@@ -265,6 +279,15 @@ impl OdeSystem for Plant {
     }
 }
 
+/// Where a run is after a stage evaluation ([`Simulation::end_stage`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Progress {
+    /// More stages to go.
+    Running,
+    /// The run reached its end (its last sample is recorded).
+    Finished,
+}
+
 /// A run in progress.
 pub struct Simulation {
     plant: Plant,
@@ -277,6 +300,14 @@ pub struct Simulation {
     /// Limits of `run`.
     watchdog: Watchdog,
     deviations: Vec<TipDeviation>,
+    /// The RK4 stage evaluated next (0..4).
+    stage: usize,
+    /// The next evaluation is the final one, after the last step.
+    finishing: bool,
+    /// When the run started (its first stage).
+    started: Option<std::time::Instant>,
+    /// The caller writes the current dynamics stage ([`Simulation::stage_out`]).
+    external_stage: bool,
 }
 
 impl Simulation {
@@ -352,6 +383,10 @@ impl Simulation {
             k: 0,
             watchdog: Watchdog::default(),
             deviations,
+            stage: 0,
+            finishing: false,
+            started: None,
+            external_stage: false,
         })
     }
 
@@ -414,16 +449,13 @@ impl Simulation {
 
     /// Runs every remaining step, logging every `decimation` steps and at the end.
     pub fn run(&mut self, sink: &mut dyn Sink) -> Result<(), SimError> {
-        let start = std::time::Instant::now();
-        while self.k < self.timing.steps {
-            if let Some(limit) = self.watchdog.passed(self.k, start) {
-                return Err(SimError::Timeout { t: self.time(), limit });
+        loop {
+            self.begin_stage()?;
+            self.evaluate_stage();
+            if self.end_stage(sink)? == Progress::Finished {
+                return Ok(());
             }
-            self.step(sink)?;
         }
-        self.evaluate_first_stage()?;
-        self.record(sink);
-        Ok(())
     }
 
     /// Whether the sampled controller is due at step k.
@@ -434,32 +466,109 @@ impl Simulation {
         }
     }
 
-    /// k1 = f(t, y) at the current step, with the controller if due.
-    fn evaluate_first_stage(&mut self) -> Result<(), SimError> {
-        self.plant.control_now = self.control_due(self.k);
-        self.plant.sampling = self.plant.control_now;
-        let t = self.time();
-        self.plant.step_start = t;
-        self.plant.rate(t, &self.y, self.rk4.first_stage_mut())
-    }
-
     /// Advances one integrator step (logging its first stage to `sink` if
     /// the step is a multiple of the decimation).
     pub fn step(&mut self, sink: &mut dyn Sink) -> Result<(), SimError> {
-        self.evaluate_first_stage()?;
-        if self.k.is_multiple_of(self.timing.decimation) {
+        for _ in 0..Rk4::STAGES {
+            self.prepare_stage()?;
+            self.evaluate_stage();
+            self.end_stage(sink)?;
+        }
+        Ok(())
+    }
+
+    /// Prepares the next stage evaluation of [`run`](Self::run) (the run
+    /// stage by stage: `begin_stage`, the dynamics stage at
+    /// [`stage_point`](Self::stage_point) by [`evaluate_stage`](Self::evaluate_stage)
+    /// or by the caller into [`stage_out`](Self::stage_out), then
+    /// [`end_stage`](Self::end_stage)): the watchdog at each step's start,
+    /// and after the last step the final evaluation.
+    pub fn begin_stage(&mut self) -> Result<(), SimError> {
+        let start = *self.started.get_or_insert_with(std::time::Instant::now);
+        if self.stage == 0 {
+            if self.k >= self.timing.steps {
+                self.finishing = true;
+            } else if let Some(limit) = self.watchdog.passed(self.k, start) {
+                return Err(SimError::Timeout { t: self.time(), limit });
+            }
+        }
+        self.prepare_stage()
+    }
+
+    /// The stage's state and the plant's part of f before the dynamics.
+    fn prepare_stage(&mut self) -> Result<(), SimError> {
+        let (t, h, i) = (self.time(), self.timing.step, self.stage);
+        if i == 0 {
+            self.plant.control_now = self.control_due(self.k);
+            self.plant.sampling = self.plant.control_now;
+            self.plant.step_start = t;
+        } else {
+            self.plant.control_now = self.rate == ControlRate::Continuous;
+            self.plant.sampling = false;
+            self.rk4.prepare(i, h, &self.y);
+        }
+        self.plant.begin_rate(self.stage_time(), self.rk4.point(i, &self.y))
+    }
+
+    /// The time of the next stage.
+    fn stage_time(&self) -> f64 {
+        match self.stage {
+            0 => self.time(),
+            i => self.time() + Rk4::offset(i, self.timing.step),
+        }
+    }
+
+    /// q and eta of the stage being evaluated (after
+    /// [`begin_stage`](Self::begin_stage)).
+    pub fn stage_point(&self) -> (&[f64], &[f64]) {
+        let state = StateView::new(self.plant.layout, self.rk4.point(self.stage, &self.y));
+        (state.q(), state.eta())
+    }
+
+    /// Evaluates the dynamics stage at [`stage_point`](Self::stage_point)
+    /// on the simulation's backend.
+    pub fn evaluate_stage(&mut self) {
+        self.plant.evaluate_stage(self.rk4.point(self.stage, &self.y));
+    }
+
+    /// Where a caller that evaluates the dynamics stage itself writes it
+    /// (it must be the backend's `stage` at [`stage_point`](Self::stage_point)),
+    /// before [`end_stage`](Self::end_stage).
+    pub fn stage_out(&mut self) -> StageOut<'_> {
+        self.external_stage = true;
+        self.plant.snapshot.stage_out()
+    }
+
+    /// Completes the stage evaluation whose dynamics are in (the plant's
+    /// part of f after the dynamics, then the integrator: logging at a
+    /// step's first stage, the RK4 update after its last).
+    pub fn end_stage(&mut self, sink: &mut dyn Sink) -> Result<Progress, SimError> {
+        if std::mem::take(&mut self.external_stage) {
+            let definite = self.plant.snapshot.factors.is_positive_definite();
+            self.plant.snapshot.finish_update(self.plant.dynamics.model(), definite);
+        }
+        let (t, i) = (self.stage_time(), self.stage);
+        let (point, rate) = self.rk4.stage(i, &self.y);
+        self.plant.end_rate(t, point, rate)?;
+        if self.finishing {
+            self.record(sink);
+            return Ok(Progress::Finished);
+        }
+        if i == 0 && self.k.is_multiple_of(self.timing.decimation) {
             self.record(sink);
         }
-        let (t, h) = (self.time(), self.timing.step);
-        self.plant.control_now = self.rate == ControlRate::Continuous;
-        self.plant.sampling = false;
-        self.rk4.complete(&mut self.plant, t, h, &mut self.y)?;
+        if i + 1 < Rk4::STAGES {
+            self.stage = i + 1;
+            return Ok(Progress::Running);
+        }
+        self.stage = 0;
+        self.rk4.finish(self.timing.step, &mut self.y);
         normalize_quaternion(&mut self.y);
         let extra = self.plant.layout.extra();
         self.plant.environment.normalize(&mut self.y[extra]);
         self.k += 1;
         if self.y.iter().all(|x| x.is_finite()) {
-            Ok(())
+            Ok(Progress::Running)
         } else {
             Err(SimError::NonFinite { t: self.time() })
         }

@@ -9,7 +9,8 @@
 //!   only, into [`SampledParameters`];
 //! - [`outcome`]: [`RunCapture`], the interface a study drives, and
 //!   [`RunOutcome`]; [`scenario_runner`]: the runner of plain scenarios;
-//! - [`execute`]: the runs on a rayon pool; [`table`], [`output`],
+//! - [`execute`]: the runs on a rayon pool; [`lockstep`]: N runs per
+//!   thread in lockstep on SIMD lanes (bit-identical rows); [`table`], [`output`],
 //!   [`summary`], [`stats`]: `runs.csv`, the output folder, `summary.json`;
 //! - [`retain`]: the time histories kept (`study.retain`), their store and
 //!   `retained.parquet`.
@@ -29,6 +30,7 @@ pub mod append;
 pub mod document;
 mod error;
 pub mod execute;
+pub mod lockstep;
 pub mod outcome;
 pub mod output;
 pub mod retain;
@@ -44,6 +46,7 @@ use std::path::Path;
 pub use document::ScenarioDocument;
 pub use error::StudyError;
 pub use execute::execute;
+pub use lockstep::{LaneStages, execute_in_lanes};
 pub use outcome::{METRICS, RunCapture, RunOutcome};
 pub use sampling::SampledParameters;
 pub use spec::Study;

@@ -2,6 +2,7 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
+use super::lockstep::SteppedRun;
 use super::retain::{History, RetainSpec};
 use super::sampling::SampledParameters;
 use crate::capture::{CaptureReport, Metric};
@@ -98,13 +99,31 @@ pub trait RunCapture: Sync {
     fn retained(&self) -> Option<&RetainSpec> {
         None
     }
+
+    /// The run with `params` set up to be driven stage by stage (in
+    /// lockstep with others, [`super::lockstep`]), with the outcome `run`
+    /// would give; `None` if this runner does not step this run (it is then
+    /// run with `run`). `Err`: the run's outcome already.
+    fn stepped(&self, _params: &SampledParameters) -> Option<Result<Box<dyn SteppedRun + '_>, RunOutcome>> {
+        None
+    }
 }
 
 /// `runner.run` with panics turned into failed outcomes and metrics checked
 /// against the runner's columns.
 pub fn run_guarded(runner: &dyn RunCapture, params: &SampledParameters, columns: &[String]) -> RunOutcome {
     let outcome = catch_unwind(AssertUnwindSafe(|| runner.run(params.run(), params)))
-        .unwrap_or_else(|payload| RunOutcome::failure(format!("panic: {}", panic_message(&*payload)), Vec::new()));
+        .unwrap_or_else(|payload| panic_failure(&*payload));
+    checked(outcome, columns)
+}
+
+/// The failed outcome of a run that panicked with `payload`.
+pub(super) fn panic_failure(payload: &(dyn std::any::Any + Send)) -> RunOutcome {
+    RunOutcome::failure(format!("panic: {}", panic_message(payload)), Vec::new())
+}
+
+/// `outcome`, or a failure if it reports a metric not in `columns`.
+pub(super) fn checked(outcome: RunOutcome, columns: &[String]) -> RunOutcome {
     match outcome.metrics.iter().find(|(n, _)| !columns.contains(n)) {
         Some((name, _)) => RunOutcome::failure(format!("the runner reported an unknown metric '{name}'"), Vec::new()),
         None => outcome,

@@ -25,11 +25,12 @@ use super::sampling::SampledParameters;
 use super::spec::Study;
 use crate::capture::Metric;
 
+use super::lockstep::SteppedRun;
 use crate::description::RobotDescription;
 use crate::dynamics::Dynamics;
 use crate::dynamics::momentum::Momentum;
-use crate::scenario::{CaptureRun, Scenario};
-use crate::sim::{Recorder, Sample, Sink, Watchdog};
+use crate::scenario::{CaptureRun, Scenario, SteppedCapture};
+use crate::sim::{Progress, Recorder, Sample, SimError, Simulation, Sink, Watchdog};
 
 /// Builds the dynamics of a robot on the chosen backend.
 pub type DynamicsFactory = dyn Fn(&RobotDescription) -> Result<Box<dyn Dynamics>, String> + Send + Sync;
@@ -129,15 +130,9 @@ impl<'a> ScenarioRunner<'a> {
             Ok(d) => d,
             Err(e) => return (RunOutcome::failure(format!("backend: {e}"), Vec::new()), None),
         };
-        let rows = scenario.steps() / every.unwrap_or(1) + 2;
-        let arms = scenario.robot.arms.len();
         if scenario.capture.is_some() {
-            let mut decimated = scenario.clone();
-            decimated.decimation = every.unwrap_or(scenario.decimation);
-            return match CaptureRun::new(&decimated, dynamics) {
-                Ok(mut run) => {
-                    run.set_watchdog(watchdog);
-                    let mut rec = every.map(|_| Recorder::new(run.simulation().layout(), arms, rows));
+            return match Self::capture(scenario, dynamics, every, watchdog) {
+                Ok((mut run, mut rec)) => {
                     let report = match &mut rec {
                         Some(rec) => run.run(rec),
                         None => run.run(&mut ()),
@@ -147,6 +142,8 @@ impl<'a> ScenarioRunner<'a> {
                 Err(e) => (RunOutcome::failure(format!("set-up: {e}"), Vec::new()), None),
             };
         }
+        let rows = scenario.steps() / every.unwrap_or(1) + 2;
+        let arms = scenario.robot.arms.len();
         let mut sim = match scenario.simulation(dynamics) {
             Ok(s) => s,
             Err(e) => return (RunOutcome::failure(format!("set-up: {e}"), Vec::new()), None),
@@ -170,6 +167,32 @@ impl<'a> ScenarioRunner<'a> {
         (outcome, rec)
     }
 
+    /// The capture run of `scenario` (it has a target) with its watchdog,
+    /// logging every `every`-th step (and the last) to the recorder with it.
+    fn capture(
+        scenario: &Scenario,
+        dynamics: Box<dyn Dynamics>,
+        every: Option<usize>,
+        watchdog: Watchdog,
+    ) -> Result<(CaptureRun, Option<Recorder>), SimError> {
+        let mut decimated = scenario.clone();
+        decimated.decimation = every.unwrap_or(scenario.decimation);
+        let mut run = CaptureRun::new(&decimated, dynamics)?;
+        run.set_watchdog(watchdog);
+        let rows = scenario.steps() / every.unwrap_or(1) + 2;
+        let rec = every.map(|_| Recorder::new(run.simulation().layout(), scenario.robot.arms.len(), rows));
+        Ok((run, rec))
+    }
+
+    /// The outcome of a run with its retained history, from its recorder.
+    fn with_history(&self, scenario: &Scenario, outcome: RunOutcome, rec: Option<&Recorder>) -> RunOutcome {
+        let history = self.retain.as_ref().map(|r| match rec {
+            Some(rec) => History::from_table(&(r.timeseries)(scenario, rec), &r.sources),
+            None => History::default(),
+        });
+        outcome.with_history(history)
+    }
+
     /// The scenario of one run.
     fn scenario(&self, params: &SampledParameters) -> Result<Scenario, String> {
         let text = self.study.scenario_text(params)?;
@@ -191,15 +214,51 @@ impl RunCapture for ScenarioRunner<'_> {
             self.retain.as_ref().map(|r| r.spec.every_steps),
             self.watchdog,
         );
-        let history = self.retain.as_ref().map(|r| match &rec {
-            Some(rec) => History::from_table(&(r.timeseries)(&scenario, rec), &r.sources),
-            None => History::default(),
-        });
-        outcome.with_history(history)
+        self.with_history(&scenario, outcome, rec.as_ref())
+    }
+
+    /// A capture that sets up steps; anything else (not a capture, a
+    /// scenario or set-up that fails) runs with `run`.
+    fn stepped(&self, params: &SampledParameters) -> Option<Result<Box<dyn SteppedRun + '_>, RunOutcome>> {
+        let scenario = self.scenario(params).ok().filter(|s| s.capture.is_some())?;
+        let dynamics = (self.dynamics)(&scenario.robot).ok()?;
+        let every = self.retain.as_ref().map(|r| r.spec.every_steps);
+        let (run, rec) = Self::capture(&scenario, dynamics, every, self.watchdog).ok()?;
+        Some(Ok(Box::new(SteppedScenario {
+            capture: run.stepped(rec),
+            scenario,
+            runner: self,
+        })))
     }
 
     fn retained(&self) -> Option<&RetainSpec> {
         self.retain.as_ref().map(|r| &r.spec)
+    }
+}
+
+/// A capture of a [`ScenarioRunner`] driven stage by stage.
+struct SteppedScenario<'a> {
+    capture: SteppedCapture<Option<Recorder>>,
+    scenario: Scenario,
+    runner: &'a ScenarioRunner<'a>,
+}
+
+impl SteppedRun for SteppedScenario<'_> {
+    fn simulation(&self) -> &Simulation {
+        self.capture.simulation()
+    }
+
+    fn simulation_mut(&mut self) -> &mut Simulation {
+        self.capture.simulation_mut()
+    }
+
+    fn end_stage(&mut self) -> Result<Progress, SimError> {
+        self.capture.end_stage()
+    }
+
+    fn finish(self: Box<Self>, stopped: Option<SimError>) -> RunOutcome {
+        let (report, rec) = self.capture.finish(stopped);
+        self.runner.with_history(&self.scenario, report.into(), rec.as_ref())
     }
 }
 

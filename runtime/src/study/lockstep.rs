@@ -1,0 +1,316 @@
+//! The runs of a study in lockstep on SIMD lanes: each worker thread
+//! advances N runs at once, and at every RK4 stage one lane `stage` call
+//! (the generated dynamics over [`Lanes<N>`]) evaluates the dynamics of all
+//! N. Everything else of a run (environment, controller, jets, sensors,
+//! loads, the solve, the RK4 arithmetic, events, the watchdog) runs per
+//! lane in scalar code, the code of a run alone ([`Simulation::begin_stage`],
+//! [`Simulation::end_stage`]). As lane i of the lane stage is bit for bit
+//! the scalar stage on lane i, every row is bit-identical to the scalar
+//! path's.
+//!
+//! Lanes do not wait for each other: each holds a run at its own stage. A
+//! run that ends (finished, failed, panicked) gives its row and its lane
+//! takes the next run of the study from a queue shared by the workers (lane
+//! refill). A lane without a run (the queue is empty) evaluates a copy of
+//! another lane's state, and its result is dropped.
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use spacearm_core::lanes::{LaneCount, LaneStage, Lanes, SupportedLaneCount};
+
+use super::StudyError;
+use super::execute::OnFinished;
+use super::outcome::{RunCapture, RunOutcome, checked, panic_failure, run_guarded};
+use super::spec::Study;
+use super::table::{Columns, Row};
+use crate::dynamics::StageOut;
+use crate::model::Model;
+use crate::sim::{Progress, SimError, Simulation};
+
+/// A robot's lane `stage` function (the generated `LaneFunctions::stage`).
+pub type LaneStageFn<const N: usize> = fn(&[Lanes<N>], &[Lanes<N>], &mut LaneStage<N>);
+
+/// The lane stage of a study at a lane count the build has.
+#[derive(Debug, Clone, Copy)]
+pub enum LaneStages {
+    /// Four lanes.
+    Four(LaneStageFn<4>),
+    /// Eight lanes.
+    Eight(LaneStageFn<8>),
+}
+
+impl LaneStages {
+    /// The lane count.
+    pub fn lanes(&self) -> usize {
+        match self {
+            LaneStages::Four(_) => 4,
+            LaneStages::Eight(_) => 8,
+        }
+    }
+}
+
+/// A run driven stage by stage ([`RunCapture::stepped`]).
+pub trait SteppedRun {
+    /// The run's simulation.
+    fn simulation(&self) -> &Simulation;
+
+    /// The run's simulation, to begin a stage and write its dynamics.
+    fn simulation_mut(&mut self) -> &mut Simulation;
+
+    /// Completes the current stage, its dynamics written.
+    fn end_stage(&mut self) -> Result<Progress, SimError>;
+
+    /// The run's outcome, `stopped` by an error or not.
+    fn finish(self: Box<Self>, stopped: Option<SimError>) -> RunOutcome;
+}
+
+/// Runs the runs `todo` of `study` like [`execute`](super::execute) (same
+/// rows, any order), `lanes` runs at a time on each of `threads` threads.
+/// `stage` must be the lane form of the stage of the backend `runner` runs
+/// on. Runs the runner cannot step run alone (as with `execute`).
+pub fn execute_in_lanes(
+    study: &Study,
+    seed: u64,
+    runner: &dyn RunCapture,
+    columns: &Columns,
+    todo: &[usize],
+    threads: usize,
+    stage: LaneStages,
+    finished: &OnFinished<'_>,
+) -> Result<(), StudyError> {
+    let queue = Queue {
+        study,
+        seed,
+        runner,
+        columns,
+        todo,
+        next: AtomicUsize::new(0),
+        finished,
+    };
+    std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..threads.max(1))
+            .map(|i| {
+                let queue = &queue;
+                std::thread::Builder::new()
+                    .name(format!("study-{i}"))
+                    .spawn_scoped(scope, move || match stage {
+                        LaneStages::Four(f) => Worker::<4>::new(queue, f).run(),
+                        LaneStages::Eight(f) => Worker::<8>::new(queue, f).run(),
+                    })
+                    .map_err(|e| StudyError::Other(format!("cannot start {threads} threads: {e}")))
+            })
+            .collect();
+        workers.into_iter().try_for_each(|w| {
+            w?.join()
+                .unwrap_or_else(|_| Err(StudyError::Other("a study thread panicked".into())))
+        })
+    })
+}
+
+/// The study's runs still to start, shared by the workers.
+struct Queue<'a> {
+    study: &'a Study,
+    seed: u64,
+    runner: &'a dyn RunCapture,
+    columns: &'a Columns,
+    todo: &'a [usize],
+    next: AtomicUsize,
+    finished: &'a OnFinished<'a>,
+}
+
+impl Queue<'_> {
+    /// The next run that can be stepped, finishing (as a scalar run) those
+    /// that cannot; `None` when the study has no run left (or when
+    /// `finished` failed: the error is returned).
+    fn next_stepped(&self) -> Result<Option<Lane<'_>>, StudyError> {
+        loop {
+            let Some(&k) = self.todo.get(self.next.fetch_add(1, Ordering::Relaxed)) else {
+                return Ok(None);
+            };
+            let params = self.study.sample(self.seed, k);
+            let started = catch_unwind(AssertUnwindSafe(|| self.runner.stepped(&params)));
+            let outcome = match started {
+                Ok(Some(Ok(run))) => return Ok(Some(Lane { params, run })),
+                Ok(Some(Err(outcome))) => checked(outcome, &self.columns.metrics),
+                Ok(None) => run_guarded(self.runner, &params, &self.columns.metrics),
+                Err(payload) => panic_failure(&*payload),
+            };
+            self.finish(&params, outcome)?;
+        }
+    }
+
+    fn finish(&self, params: &super::SampledParameters, outcome: RunOutcome) -> Result<(), StudyError> {
+        (self.finished)(&Row::new(self.columns, params, &outcome), outcome.history.as_ref())
+    }
+}
+
+/// A run in a lane.
+struct Lane<'a> {
+    params: super::SampledParameters,
+    run: Box<dyn SteppedRun + 'a>,
+}
+
+/// One thread's N lanes.
+struct Worker<'q, 'a, const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    queue: &'q Queue<'a>,
+    stage: LaneStageFn<N>,
+    lanes: [Option<Lane<'q>>; N],
+    /// The gathered q and eta of every lane, and the lane stage's outputs.
+    q: Vec<Lanes<N>>,
+    eta: Vec<Lanes<N>>,
+    out: Option<LaneStage<N>>,
+}
+
+impl<'q, 'a, const N: usize> Worker<'q, 'a, N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    fn new(queue: &'q Queue<'a>, stage: LaneStageFn<N>) -> Self {
+        Worker {
+            queue,
+            stage,
+            lanes: std::array::from_fn(|_| None),
+            q: Vec::new(),
+            eta: Vec::new(),
+            out: None,
+        }
+    }
+
+    /// Runs lanes until the queue is empty and every lane has finished.
+    fn run(mut self) -> Result<(), StudyError> {
+        loop {
+            self.refill()?;
+            if self.lanes.iter().all(Option::is_none) {
+                return Ok(());
+            }
+            self.round()?;
+        }
+    }
+
+    /// Gives every empty lane the study's next run, if any.
+    fn refill(&mut self) -> Result<(), StudyError> {
+        for i in 0..N {
+            if self.lanes[i].is_none() {
+                self.lanes[i] = self.queue.next_stepped()?;
+            }
+        }
+        Ok(())
+    }
+
+    /// One stage of every lane: each begins its stage, one lane stage call
+    /// evaluates the dynamics of all, each ends its stage.
+    fn round(&mut self) -> Result<(), StudyError> {
+        for i in 0..N {
+            let begun = self.lanes[i]
+                .as_mut()
+                .map(|l| guarded(|| l.run.simulation_mut().begin_stage()));
+            if let Some(Err(stop)) = begun {
+                end_lane(self.queue, &mut self.lanes[i], stop)?;
+            }
+        }
+        if !self.gather() {
+            return Ok(());
+        }
+        let out = self.out.as_mut().expect("gathered");
+        (self.stage)(&self.q, &self.eta, out);
+        for i in 0..N {
+            let Some(lane) = self.lanes[i].as_mut() else { continue };
+            let ended = guarded(|| {
+                scatter(out, i, &mut lane.run.simulation_mut().stage_out());
+                lane.run.end_stage()
+            });
+            match ended {
+                Ok(Progress::Running) => {}
+                Ok(Progress::Finished) => end_lane(self.queue, &mut self.lanes[i], Stop::Finished)?,
+                Err(stop) => end_lane(self.queue, &mut self.lanes[i], stop)?,
+            }
+        }
+        Ok(())
+    }
+
+    /// Gathers q and eta of the lanes with a run (a lane without one takes
+    /// a copy of the first that has one); `false` if no lane has a run.
+    fn gather(&mut self) -> bool {
+        let Some(first) = self.lanes.iter().position(Option::is_some) else {
+            return false;
+        };
+        let sims: [Option<&Simulation>; N] = std::array::from_fn(|i| {
+            let lane = self.lanes[i].as_ref().or(self.lanes[first].as_ref())?;
+            Some(lane.run.simulation())
+        });
+        if self.out.is_none() {
+            let model: &Model = sims[first].expect("a run").model();
+            self.q = vec![Lanes::splat(0.0); model.dof()];
+            self.eta = vec![Lanes::splat(0.0); model.dof() + 6];
+            self.out = Some(LaneStage::for_model(model));
+        }
+        let points: [(&[f64], &[f64]); N] = std::array::from_fn(|i| sims[i].expect("a run").stage_point());
+        for (j, q) in self.q.iter_mut().enumerate() {
+            *q = Lanes::from_fn(|i| points[i].0[j]);
+        }
+        for (j, eta) in self.eta.iter_mut().enumerate() {
+            *eta = Lanes::from_fn(|i| points[i].1[j]);
+        }
+        true
+    }
+}
+
+/// Ends the run in `lane` (its row) and frees the lane.
+fn end_lane(queue: &Queue<'_>, lane: &mut Option<Lane<'_>>, stop: Stop) -> Result<(), StudyError> {
+    let Lane { params, run } = lane.take().expect("a run in the lane");
+    let outcome = match stop {
+        Stop::Finished => catch_unwind(AssertUnwindSafe(|| run.finish(None))),
+        Stop::Error(e) => catch_unwind(AssertUnwindSafe(|| run.finish(Some(e)))),
+        Stop::Panic(outcome) => Ok(outcome),
+    }
+    .unwrap_or_else(|payload| panic_failure(&*payload));
+    queue.finish(&params, checked(outcome, &queue.columns.metrics))
+}
+
+/// How a lane's run stopped.
+enum Stop {
+    Finished,
+    Error(SimError),
+    /// A panic, as the failed outcome the scalar path gives.
+    Panic(RunOutcome),
+}
+
+/// `f` with its error and any panic as a [`Stop`].
+fn guarded<T>(f: impl FnOnce() -> Result<T, SimError>) -> Result<T, Stop> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(r) => r.map_err(Stop::Error),
+        Err(payload) => Err(Stop::Panic(panic_failure(&*payload))),
+    }
+}
+
+/// Writes lane `i` of the lane stage `lanes` into the scalar `out`.
+fn scatter<const N: usize>(lanes: &LaneStage<N>, i: usize, out: &mut StageOut<'_>)
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    copy_lane(&lanes.m, i, out.m.as_mut_slice());
+    copy_lane(&lanes.factors, i, out.factors.factors_mut());
+    copy_lane(&lanes.c, i, out.c.as_mut_slice());
+    for (l, s) in lanes.jacobians.iter().zip(out.jacobians.iter_mut()) {
+        copy_lane(&l.base, i, s.base.as_mut_slice());
+        copy_lane(&l.joints, i, s.joints.as_mut_slice());
+    }
+    for (l, s) in lanes.tip_poses.iter().zip(out.tip_poses.iter_mut()) {
+        copy_lane(l.rotation.as_flattened(), i, s.rotation.as_flattened_mut());
+        copy_lane(&l.origin, i, &mut s.origin);
+    }
+}
+
+/// `out[k]` = lane `i` of `lanes[k]`.
+fn copy_lane<const N: usize>(lanes: &[Lanes<N>], i: usize, out: &mut [f64])
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    for (o, l) in out.iter_mut().zip(lanes) {
+        *o = l.lane(i);
+    }
+}
