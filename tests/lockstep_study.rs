@@ -1,0 +1,126 @@
+//! `spacearm monte-carlo --lanes`: captures of a study in lockstep on SIMD
+//! lanes give the rows and retained histories of the scalar path byte for
+//! byte, at 4 and 8 lanes, on 1 and 2 threads, for a shard and for a
+//! resumed study. The study's captures are short (0.2 or 0.4 s) and some
+//! stop at once (a singularity threshold above the arms' smallest singular
+//! value), so lanes end at different times and take the next runs (refill),
+//! and with 7 runs some lanes stay empty.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::spacearm_in as spacearm;
+
+/// A short capture study; with `retain`, it keeps two signals at 20 Hz.
+fn study_file(dir: &Path, retain: bool) -> PathBuf {
+    let base = common::workspace().join("scenarios/capture.yaml");
+    let retain = if retain {
+        "  retain:\n    signals: [target_rate_deg_s, tip1_force_n]\n    every_s: 0.05\n    runs: all\n"
+    } else {
+        ""
+    };
+    let text = format!(
+        "extends: {}
+name: lockstep_study
+duration: 0.4
+study:
+  parameters:
+    duration: [0.2, 0.4]
+    target.spin_rate_deg_s: {{uniform: {{min: 2.0, max: 10.0}}}}
+    controller.impedance.stiffness: {{apply: scale, log_uniform: {{min: 0.5, max: 2.0}}}}
+    controller.impedance.singularity.threshold: [1.0e-3, 1.0e-3, 0.5]
+{retain}",
+        base.display()
+    );
+    let path = dir.join(if retain.is_empty() { "plain.yaml" } else { "study.yaml" });
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// Runs `spacearm monte-carlo` with `args`, asserting it succeeds.
+fn study(dir: &Path, args: &[&str]) {
+    let mut all = vec!["monte-carlo"];
+    all.extend_from_slice(args);
+    let out = spacearm(&all, dir);
+    assert!(out.status.success(), "{all:?}: {}", String::from_utf8_lossy(&out.stderr));
+}
+
+fn bytes(path: PathBuf) -> Vec<u8> {
+    std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+#[test]
+fn rows_and_histories_are_the_same_bytes_at_1_4_and_8_lanes_on_1_and_2_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let dir = dir.path();
+    let file = study_file(dir, true);
+    let file = file.to_str().unwrap();
+    let common = ["--runs", "7", "--seed", "3"];
+    study(dir, &[&[file][..], &common, &["--lanes", "1", "--threads", "1", "--out", "scalar"]].concat());
+    let rows = String::from_utf8(bytes(dir.join("scalar/runs.csv"))).unwrap();
+    assert!(rows.contains("nearly singular"), "no run stops early:\n{rows}");
+    assert!(rows.contains(",0.2,") && rows.contains(",0.4,"), "one duration only:\n{rows}");
+    for lanes in ["4", "8"] {
+        for threads in ["1", "2"] {
+            let out = format!("l{lanes}_t{threads}");
+            study(dir, &[&[file][..], &common, &["--lanes", lanes, "--threads", threads, "--out", &out]].concat());
+            for name in ["runs.csv", "retained.parquet"] {
+                assert!(
+                    bytes(dir.join("scalar").join(name)) == bytes(dir.join(&out).join(name)),
+                    "{name} differs at {lanes} lanes on {threads} threads"
+                );
+            }
+        }
+    }
+    for lanes in ["1", "4"] {
+        let out = format!("shard_l{lanes}");
+        study(dir, &[&[file][..], &common, &["--lanes", lanes, "--shard", "1/2", "--out", &out]].concat());
+    }
+    assert!(
+        bytes(dir.join("shard_l1/runs.csv")) == bytes(dir.join("shard_l4/runs.csv")),
+        "the shard's rows differ at 4 lanes"
+    );
+}
+
+#[test]
+fn a_study_resumed_with_lanes_has_the_rows_of_one_scalar_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let dir = dir.path();
+    let file = study_file(dir, false);
+    let file = file.to_str().unwrap();
+    let common = ["--runs", "6", "--seed", "4"];
+    study(dir, &[&[file][..], &common, &["--lanes", "1", "--out", "whole"]].concat());
+    study(dir, &[&[file][..], &common, &["--lanes", "4", "--out", "cut"]].concat());
+    let csv = dir.join("cut/runs.csv");
+    let kept: Vec<String> = std::fs::read_to_string(&csv)
+        .unwrap()
+        .lines()
+        .take(3)
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(&csv, kept.concat()).unwrap();
+    study(dir, &[&[file][..], &common, &["--lanes", "4", "--resume", "--out", "cut"]].concat());
+    assert!(
+        bytes(dir.join("whole/runs.csv")) == bytes(csv),
+        "the resumed study's rows differ"
+    );
+}
+
+#[test]
+fn lane_counts_the_build_cannot_serve_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let dir = dir.path();
+    let file = study_file(dir, false);
+    let file = file.to_str().unwrap();
+    for (extra, says) in [
+        (&["--lanes", "3"][..], "not a lane count"),
+        (&["--lanes", "4", "--backend", "generic"][..], "--backend generated"),
+    ] {
+        let args = [&["monte-carlo", file, "--runs", "1", "--seed", "1", "--out", "o"][..], extra].concat();
+        let out = spacearm(&args, dir);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+}
