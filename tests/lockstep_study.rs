@@ -43,7 +43,11 @@ fn study(dir: &Path, args: &[&str]) {
     let mut all = vec!["monte-carlo"];
     all.extend_from_slice(args);
     let out = spacearm(&all, dir);
-    assert!(out.status.success(), "{all:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{all:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 fn bytes(path: PathBuf) -> Vec<u8> {
@@ -57,14 +61,33 @@ fn rows_and_histories_are_the_same_bytes_at_1_4_and_8_lanes_on_1_and_2_threads()
     let file = study_file(dir, true);
     let file = file.to_str().unwrap();
     let common = ["--runs", "7", "--seed", "3"];
-    study(dir, &[&[file][..], &common, &["--lanes", "1", "--threads", "1", "--out", "scalar"]].concat());
+    study(
+        dir,
+        &[
+            &[file][..],
+            &common,
+            &["--lanes", "1", "--threads", "1", "--out", "scalar"],
+        ]
+        .concat(),
+    );
     let rows = String::from_utf8(bytes(dir.join("scalar/runs.csv"))).unwrap();
     assert!(rows.contains("nearly singular"), "no run stops early:\n{rows}");
-    assert!(rows.contains(",0.2,") && rows.contains(",0.4,"), "one duration only:\n{rows}");
+    assert!(
+        rows.contains(",0.2,") && rows.contains(",0.4,"),
+        "one duration only:\n{rows}"
+    );
     for lanes in ["4", "8"] {
         for threads in ["1", "2"] {
             let out = format!("l{lanes}_t{threads}");
-            study(dir, &[&[file][..], &common, &["--lanes", lanes, "--threads", threads, "--out", &out]].concat());
+            study(
+                dir,
+                &[
+                    &[file][..],
+                    &common,
+                    &["--lanes", lanes, "--threads", threads, "--out", &out],
+                ]
+                .concat(),
+            );
             for name in ["runs.csv", "retained.parquet"] {
                 assert!(
                     bytes(dir.join("scalar").join(name)) == bytes(dir.join(&out).join(name)),
@@ -75,7 +98,15 @@ fn rows_and_histories_are_the_same_bytes_at_1_4_and_8_lanes_on_1_and_2_threads()
     }
     for lanes in ["1", "4"] {
         let out = format!("shard_l{lanes}");
-        study(dir, &[&[file][..], &common, &["--lanes", lanes, "--shard", "1/2", "--out", &out]].concat());
+        study(
+            dir,
+            &[
+                &[file][..],
+                &common,
+                &["--lanes", lanes, "--shard", "1/2", "--out", &out],
+            ]
+            .concat(),
+        );
     }
     assert!(
         bytes(dir.join("shard_l1/runs.csv")) == bytes(dir.join("shard_l4/runs.csv")),
@@ -90,7 +121,10 @@ fn a_study_resumed_with_lanes_has_the_rows_of_one_scalar_run() {
     let file = study_file(dir, false);
     let file = file.to_str().unwrap();
     let common = ["--runs", "6", "--seed", "4"];
-    study(dir, &[&[file][..], &common, &["--lanes", "1", "--out", "whole"]].concat());
+    study(
+        dir,
+        &[&[file][..], &common, &["--lanes", "1", "--out", "whole"]].concat(),
+    );
     study(dir, &[&[file][..], &common, &["--lanes", "4", "--out", "cut"]].concat());
     let csv = dir.join("cut/runs.csv");
     let kept: Vec<String> = std::fs::read_to_string(&csv)
@@ -100,7 +134,10 @@ fn a_study_resumed_with_lanes_has_the_rows_of_one_scalar_run() {
         .map(|l| format!("{l}\n"))
         .collect();
     std::fs::write(&csv, kept.concat()).unwrap();
-    study(dir, &[&[file][..], &common, &["--lanes", "4", "--resume", "--out", "cut"]].concat());
+    study(
+        dir,
+        &[&[file][..], &common, &["--lanes", "4", "--resume", "--out", "cut"]].concat(),
+    );
     assert!(
         bytes(dir.join("whole/runs.csv")) == bytes(csv),
         "the resumed study's rows differ"
@@ -117,7 +154,11 @@ fn lane_counts_the_build_cannot_serve_are_refused() {
         (&["--lanes", "3"][..], "not a lane count"),
         (&["--lanes", "4", "--backend", "generic"][..], "--backend generated"),
     ] {
-        let args = [&["monte-carlo", file, "--runs", "1", "--seed", "1", "--out", "o"][..], extra].concat();
+        let args = [
+            &["monte-carlo", file, "--runs", "1", "--seed", "1", "--out", "o"][..],
+            extra,
+        ]
+        .concat();
         let out = spacearm(&args, dir);
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");

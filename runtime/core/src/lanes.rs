@@ -86,6 +86,7 @@ lane_count!(8, wide::f64x8);
 
 /// One `f64` per lane.
 #[derive(Clone, Copy)]
+#[repr(transparent)]
 pub struct Lanes<const N: usize>(<LaneCount<N> as SupportedLaneCount>::Vector)
 where
     LaneCount<N>: SupportedLaneCount;
@@ -227,6 +228,32 @@ where
     }
 }
 
+/// `values` as arrays of their lanes: `as_arrays(v)[k][i]` is lane `i` of
+/// `v[k]`, read in place (a lane count not known at compile time picks a
+/// lane with a plain load, not a vector round trip through the stack).
+pub fn as_arrays<const N: usize>(values: &[Lanes<N>]) -> &[[f64; N]]
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    const { assert!(std::mem::size_of::<Lanes<N>>() == std::mem::size_of::<[f64; N]>()) };
+    // SAFETY: `Lanes<N>` is `repr(transparent)` over `wide`'s vector of N
+    // f64s, which is plain data (`bytemuck::Pod`) whose `to_array` is a cast
+    // to `[f64; N]`: the same N f64s in lane order, with the size checked
+    // above and an alignment at least that of f64.
+    unsafe { std::slice::from_raw_parts(values.as_ptr().cast(), values.len()) }
+}
+
+/// [`as_arrays`], mutable: writing `as_arrays_mut(v)[k][i]` sets lane `i`
+/// of `v[k]`.
+pub fn as_arrays_mut<const N: usize>(values: &mut [Lanes<N>]) -> &mut [[f64; N]]
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    const { assert!(std::mem::size_of::<Lanes<N>>() == std::mem::size_of::<[f64; N]>()) };
+    // SAFETY: as in `as_arrays`; every bit pattern is a valid f64 and a valid vector.
+    unsafe { std::slice::from_raw_parts_mut(values.as_mut_ptr().cast(), values.len()) }
+}
+
 /// `(sin x_k, cos x_k)` of every lane of every angle: [`trig::sin_cos`] of
 /// each angle's lanes, so lane `i` is the scalar generated code's value.
 #[inline]
@@ -366,6 +393,16 @@ mod tests {
                 assert_eq!(c[k].lane(i).to_bits(), ec[0].to_bits());
             }
         }
+    }
+
+    #[test]
+    fn lanes_read_and_written_as_arrays_are_the_lanes() {
+        let mut v = vec![Lanes::<4>::new([1.0, 2.0, 3.0, 4.0]), Lanes::<4>::splat(-1.0)];
+        assert_eq!(as_arrays(&v), &[[1.0, 2.0, 3.0, 4.0], [-1.0; 4]]);
+        as_arrays_mut(&mut v)[1][2] = 7.0;
+        assert_eq!(v[1].to_array(), [-1.0, -1.0, 7.0, -1.0]);
+        let w = [Lanes::<8>::from_fn(|i| i as f64)];
+        assert_eq!(as_arrays(&w)[0], std::array::from_fn(|i| i as f64));
     }
 
     #[test]

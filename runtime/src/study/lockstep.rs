@@ -17,7 +17,7 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use spacearm_core::lanes::{LaneCount, LaneStage, Lanes, SupportedLaneCount};
+use spacearm_core::lanes::{LaneCount, LaneStage, Lanes, SupportedLaneCount, as_arrays, as_arrays_mut};
 
 use super::StudyError;
 use super::execute::OnFinished;
@@ -249,11 +249,14 @@ where
             self.out = Some(LaneStage::for_model(model));
         }
         let points: [(&[f64], &[f64]); N] = std::array::from_fn(|i| sims[i].expect("a run").stage_point());
-        for (j, q) in self.q.iter_mut().enumerate() {
-            *q = Lanes::from_fn(|i| points[i].0[j]);
-        }
-        for (j, eta) in self.eta.iter_mut().enumerate() {
-            *eta = Lanes::from_fn(|i| points[i].1[j]);
+        let (q, eta) = (as_arrays_mut(&mut self.q), as_arrays_mut(&mut self.eta));
+        for (i, (lane_q, lane_eta)) in points.iter().enumerate() {
+            for (q, x) in q.iter_mut().zip(*lane_q) {
+                q[i] = *x;
+            }
+            for (eta, x) in eta.iter_mut().zip(*lane_eta) {
+                eta[i] = *x;
+            }
         }
         true
     }
@@ -310,7 +313,7 @@ fn copy_lane<const N: usize>(lanes: &[Lanes<N>], i: usize, out: &mut [f64])
 where
     LaneCount<N>: SupportedLaneCount,
 {
-    for (o, l) in out.iter_mut().zip(lanes) {
-        *o = l.lane(i);
+    for (o, l) in out.iter_mut().zip(as_arrays(lanes)) {
+        *o = l[i];
     }
 }
