@@ -12,7 +12,7 @@ use spacearm_runtime::study::output::{self, RUNS, STUDY, SUMMARY};
 use spacearm_runtime::study::retain::{self, History};
 use spacearm_runtime::study::scenario_runner::ScenarioRunner;
 use spacearm_runtime::study::{
-    self, Columns, LaneStages, Row, RunCapture, Shard, Study, StudyError, StudyMeta, Summary,
+    self, Columns, LaneStages, Lockstep, Row, RunCapture, Shard, Study, StudyError, StudyMeta, Summary,
 };
 
 use super::CliError;
@@ -56,7 +56,7 @@ pub struct Args {
     /// Step limit of one run (overrides `study.limits.steps`); reproducible, unlike the wall-time limit.
     #[arg(long, value_name = "STEPS", value_parser = clap::value_parser!(u64).range(1..))]
     pub max_steps: Option<u64>,
-    /// Captures per thread advanced in lockstep on SIMD lanes: 1 (one at a time), 4, 8, or auto (4 if the generated backend has lane functions for the robot, else 1). Every run gives the same row, bit for bit, at any lane count; lanes help a study of many captures of one robot (about 1.1x measured on capture_study.yaml, see README). Needs --backend generated; runs that are not captures run one at a time.
+    /// Captures per thread advanced in lockstep on SIMD lanes: 1 (one at a time), 4, 8, or auto (4 if the generated backend has lane functions for the robot, else 1). Every run gives the same row, bit for bit, at any lane count; the lane stage is about 3x faster per capture, but a whole capture study measured 1.0x at 4 lanes and 0.9x at 8 on this 2-core machine (README, Monte-Carlo studies). Needs --backend generated; runs that are not captures run one at a time.
     #[arg(long, value_name = "1|4|8|auto", default_value = "auto", value_parser = parse_lanes)]
     pub lanes: LaneCount,
 }
@@ -251,8 +251,9 @@ pub fn run_study(args: &Args, observer: &dyn Observer) -> Result<StudyRun, CliEr
     };
     let start = Instant::now();
     match lane_stages(&study, args)? {
-        Some(stages) => {
-            study::execute_in_lanes(&study, args.seed, &*runner, &columns, &todo, threads, stages, &finished)
+        Some(stage) => {
+            let workers = Lockstep { threads, stage };
+            study::execute_in_lanes(&study, args.seed, &*runner, &columns, &todo, workers, &finished)
         }
         None => study::execute(&study, args.seed, &*runner, &columns, &todo, threads, &finished),
     }

@@ -50,6 +50,15 @@ impl LaneStages {
     }
 }
 
+/// The workers of a study in lockstep: `threads` threads of the lanes of `stage`.
+#[derive(Debug, Clone, Copy)]
+pub struct Lockstep {
+    /// Worker threads.
+    pub threads: usize,
+    /// The lane stage (its lane count is the lanes per thread).
+    pub stage: LaneStages,
+}
+
 /// A run driven stage by stage ([`RunCapture::stepped`]).
 pub trait SteppedRun {
     /// The run's simulation.
@@ -66,19 +75,20 @@ pub trait SteppedRun {
 }
 
 /// Runs the runs `todo` of `study` like [`execute`](super::execute) (same
-/// rows, any order), `lanes` runs at a time on each of `threads` threads.
-/// `stage` must be the lane form of the stage of the backend `runner` runs
-/// on. Runs the runner cannot step run alone (as with `execute`).
+/// rows, any order), as many runs at a time on each of `workers.threads`
+/// threads as `workers.stage` has lanes. The stage must be the lane form of
+/// the stage of the backend `runner` runs on. Runs the runner cannot step
+/// run alone (as with `execute`).
 pub fn execute_in_lanes(
     study: &Study,
     seed: u64,
     runner: &dyn RunCapture,
     columns: &Columns,
     todo: &[usize],
-    threads: usize,
-    stage: LaneStages,
+    workers: Lockstep,
     finished: &OnFinished<'_>,
 ) -> Result<(), StudyError> {
+    let Lockstep { threads, stage } = workers;
     let queue = Queue {
         study,
         seed,
