@@ -248,17 +248,17 @@ where
         let Some(first) = self.lanes.iter().position(Option::is_some) else {
             return false;
         };
-        let sims: [Option<&Simulation>; N] = std::array::from_fn(|i| {
-            let lane = self.lanes[i].as_ref().or(self.lanes[first].as_ref())?;
-            Some(lane.run.simulation())
+        let sims: [&Simulation; N] = std::array::from_fn(|i| {
+            let lane = self.lanes[i].as_ref().or(self.lanes[first].as_ref());
+            lane.expect("lane `first` has a run").run.simulation()
         });
         if self.out.is_none() {
-            let model: &Model = sims[first].expect("a run").model();
+            let model: &Model = sims[first].model();
             self.q = vec![Lanes::splat(0.0); model.dof()];
             self.eta = vec![Lanes::splat(0.0); model.dof() + 6];
             self.out = Some(LaneStage::for_model(model));
         }
-        let points: [(&[f64], &[f64]); N] = std::array::from_fn(|i| sims[i].expect("a run").stage_point());
+        let points: [(&[f64], &[f64]); N] = sims.map(Simulation::stage_point);
         let (q, eta) = (as_arrays_mut(&mut self.q), as_arrays_mut(&mut self.eta));
         for (i, (lane_q, lane_eta)) in points.iter().enumerate() {
             for (q, x) in q.iter_mut().zip(*lane_q) {
