@@ -56,7 +56,7 @@ pub struct Args {
     /// Step limit of one run (overrides `study.limits.steps`); reproducible, unlike the wall-time limit.
     #[arg(long, value_name = "STEPS", value_parser = clap::value_parser!(u64).range(1..))]
     pub max_steps: Option<u64>,
-    /// Captures per thread advanced in lockstep on SIMD lanes: 1 (one at a time, the default), 4, 8, or auto (4 if the generated backend has lane functions for the robot, else 1). Every run gives the same row, bit for bit, at any lane count; the lane stage is about 3x faster per capture, but the whole capture study measured 1.0x the speed of --lanes 1 at 4 lanes and 0.89x at 8 on this 2-core machine (README, Monte-Carlo studies), so lanes are opt-in. Under lanes a run's wall-time limit counts the N captures of its thread. Needs --backend generated; runs that are not captures run one at a time.
+    /// Captures per thread advanced in lockstep on SIMD lanes: 1 (one at a time, the default), 4, 8, or auto (4 if the generated backend has lane functions for the robot, else 1). Every run gives the same row, bit for bit, at any lane count; the lane stage is about 3x faster per capture, but the whole capture study took 0.95x the time of --lanes 1 at 4 lanes and 1.13x at 8 on this 2-core machine (README, Monte-Carlo studies), so lanes are opt-in. Under lanes a run's wall-time limit counts the N captures of its thread. Needs --backend generated; runs that are not captures run one at a time.
     #[arg(long, value_name = "1|4|8|auto", default_value = "1", value_parser = parse_lanes)]
     pub lanes: LaneCount,
 }
