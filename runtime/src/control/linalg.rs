@@ -157,16 +157,12 @@ impl Cholesky6 {
         Some(Cholesky6 { l, inv_diag })
     }
 
-    /// Solves A x = b in place.
+    /// Solves A x = b in place (a block of one column).
     #[inline]
     pub fn solve(&self, b: &mut [f64; 6]) {
-        for i in 0..6 {
-            b[i] = (b[i] - dot(&self.l[i][..i], &b[..i])) * self.inv_diag[i];
-        }
-        for i in (0..6).rev() {
-            let s: f64 = (i + 1..6).map(|j| self.l[j][i] * b[j]).sum();
-            b[i] = (b[i] - s) * self.inv_diag[i];
-        }
+        let mut block = b.map(|v| [v]);
+        self.solve_block(&mut block);
+        *b = block.map(|[v]| v);
     }
 
     /// Solves A X = B in place for a block of `W` right-hand sides
