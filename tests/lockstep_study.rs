@@ -4,7 +4,9 @@
 //! resumed study. The study's captures are short (0.2 or 0.4 s) and some
 //! stop at once (a singularity threshold above the arms' smallest singular
 //! value), so lanes end at different times and take the next runs (refill),
-//! and with 7 runs some lanes stay empty.
+//! and with 7 runs some lanes stay empty. Half run their controller at
+//! 500 Hz, so that some recorded stages (the momentum, from M) are not
+//! controller evaluations.
 
 mod common;
 
@@ -16,7 +18,7 @@ use common::spacearm_in as spacearm;
 fn study_file(dir: &Path, retain: bool) -> PathBuf {
     let base = common::workspace().join("scenarios/capture.yaml");
     let retain = if retain {
-        "  retain:\n    signals: [target_rate_deg_s, tip1_force_n]\n    every_s: 0.05\n    runs: all\n"
+        "  retain:\n    signals: [target_rate_deg_s, tip1_force_n, l_z]\n    every_s: 0.05\n    runs: all\n"
     } else {
         ""
     };
@@ -30,6 +32,7 @@ study:
     target.spin_rate_deg_s: {{uniform: {{min: 2.0, max: 10.0}}}}
     controller.impedance.stiffness: {{apply: scale, log_uniform: {{min: 0.5, max: 2.0}}}}
     controller.impedance.singularity.threshold: [1.0e-3, 1.0e-3, 0.5]
+    controller.impedance.rate: [1000, 500]
 {retain}",
         base.display()
     );

@@ -3,7 +3,7 @@
 # (software clock, no hardware counters needed) and sums the self time of
 # every symbol into the parts of a step. Usage:
 #
-#   tools/step_breakdown.sh [BINARY] [RUNS]     # defaults: target/release/spacearm, 4
+#   tools/step_breakdown.sh [BINARY] [RUNS] [LANES]   # defaults: target/release/spacearm, 4, 1
 #
 # The study is scenarios/capture_study.yaml, seed 3, one thread; the shares
 # are of the whole command (start-up, outputs and plots included), and the
@@ -13,10 +13,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${1:-target/release/spacearm}
 runs=${2:-4}
+lanes=${3:-1}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 perf record -q -e cpu-clock -o "$work/perf.data" "$bin" monte-carlo scenarios/capture_study.yaml \
-    --runs "$runs" --seed 3 --threads 1 --out "$work/out" >/dev/null 2>&1
+    --runs "$runs" --seed 3 --threads 1 --lanes "$lanes" --out "$work/out" >/dev/null 2>&1
 perf report -i "$work/perf.data" --no-children --stdio --sort symbol 2>/dev/null |
     awk -v steps="$((runs * 20000))" '
     /^# Event count/ { ns = $NF }
@@ -27,6 +28,7 @@ perf report -i "$work/perf.data" --no-children --stdio --sort symbol 2>/dev/null
         else if (sym ~ /control::impedance|control::linalg|control::rotation|control::base|atan2|nalgebra::linalg/) part = "control law (impedance, jets)"
         else if (sym ~ /capture::(target|grasp|sequence|sensor)|__sincos|__cos|__ieee754_log|__exp|rand_chacha/) part = "target, contact, sensors"
         else if (sym ~ /capture::metrics|sim::log|Recorder|study::retain/) part = "metrics and logging"
+        else if (sym ~ /study::lockstep/) part = "lanes: gather and scatter"
         else if (sym ~ /sim::simulator|sim::integrator|sim::state|snapshot|memmove|memcpy|memset/) part = "plant, snapshot, RK4 bookkeeping"
         else if (sym ~ /png|plotters|fdeflate|ab_glyph|deflate|crc32|figures|output/) part = "outputs and plots"
         else part = "other (start-up, kernel, allocation)"

@@ -533,7 +533,9 @@ impl Simulation {
 
     /// Where a caller that evaluates the dynamics stage itself writes it
     /// (it must be the backend's `stage` at [`stage_point`](Self::stage_point)),
-    /// before [`end_stage`](Self::end_stage).
+    /// before [`end_stage`](Self::end_stage). M may be left out where
+    /// [`reads_mass_matrix`](Self::reads_mass_matrix) is false, and of the
+    /// factors only the entries of the tree's sparsity are read.
     pub fn stage_out(&mut self) -> StageOut<'_> {
         self.external_stage = true;
         self.plant.snapshot.stage_out()
@@ -550,12 +552,11 @@ impl Simulation {
         let (t, i) = (self.stage_time(), self.stage);
         let (point, rate) = self.rk4.stage(i, &self.y);
         self.plant.end_rate(t, point, rate)?;
-        if self.finishing {
+        if self.records() {
             self.record(sink);
-            return Ok(Progress::Finished);
         }
-        if i == 0 && self.k.is_multiple_of(self.timing.decimation) {
-            self.record(sink);
+        if self.finishing {
+            return Ok(Progress::Finished);
         }
         if i + 1 < Rk4::STAGES {
             self.stage = i + 1;
@@ -572,6 +573,18 @@ impl Simulation {
         } else {
             Err(SimError::NonFinite { t: self.time() })
         }
+    }
+
+    /// Whether the stage being evaluated reads M itself (not only its
+    /// factors): a controller evaluation or a recorded stage.
+    pub fn reads_mass_matrix(&self) -> bool {
+        (self.plant.control_now && self.plant.controller.is_some()) || self.records()
+    }
+
+    /// Whether the stage being evaluated is recorded: a step's first stage
+    /// at a multiple of the decimation, and the final evaluation.
+    fn records(&self) -> bool {
+        self.finishing || (self.stage == 0 && self.k.is_multiple_of(self.timing.decimation))
     }
 
     /// Hands the first-stage evaluation of the current step to `sink`.

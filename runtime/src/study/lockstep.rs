@@ -24,7 +24,7 @@ use super::execute::OnFinished;
 use super::outcome::{RunCapture, RunOutcome, checked, panic_failure, run_guarded};
 use super::spec::Study;
 use super::table::{Columns, Row};
-use crate::dynamics::StageOut;
+use crate::dynamics::{StageOut, TreeFactorization};
 use crate::model::Model;
 use crate::sim::{Progress, SimError, Simulation};
 
@@ -173,6 +173,8 @@ where
     q: Vec<Lanes<N>>,
     eta: Vec<Lanes<N>>,
     out: Option<LaneStage<N>>,
+    /// The entries of the factors that a run reads ([`TreeFactorization::entries`]).
+    factor_entries: Vec<usize>,
 }
 
 impl<'q, 'a, const N: usize> Worker<'q, 'a, N>
@@ -187,6 +189,7 @@ where
             q: Vec::new(),
             eta: Vec::new(),
             out: None,
+            factor_entries: Vec::new(),
         }
     }
 
@@ -227,12 +230,10 @@ where
         }
         let out = self.out.as_mut().expect("gathered");
         (self.stage)(&self.q, &self.eta, out);
+        self.scatter();
         for i in 0..N {
             let Some(lane) = self.lanes[i].as_mut() else { continue };
-            let ended = guarded(|| {
-                scatter(out, i, &mut lane.run.simulation_mut().stage_out());
-                lane.run.end_stage()
-            });
+            let ended = guarded(|| lane.run.end_stage());
             match ended {
                 Ok(Progress::Running) => {}
                 Ok(Progress::Finished) => end_lane(self.queue, &mut self.lanes[i], Stop::Finished)?,
@@ -257,6 +258,7 @@ where
             self.q = vec![Lanes::splat(0.0); model.dof()];
             self.eta = vec![Lanes::splat(0.0); model.dof() + 6];
             self.out = Some(LaneStage::for_model(model));
+            self.factor_entries = TreeFactorization::for_model(model).entries();
         }
         let points: [(&[f64], &[f64]); N] = sims.map(Simulation::stage_point);
         let (q, eta) = (as_arrays_mut(&mut self.q), as_arrays_mut(&mut self.eta));
@@ -269,6 +271,51 @@ where
             }
         }
         true
+    }
+}
+
+impl<const N: usize> Worker<'_, '_, N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    /// Writes each lane of the lane stage into its run's snapshot, one pass
+    /// over the outputs for all lanes: what the run reads at its stage (M
+    /// only where [`Simulation::reads_mass_matrix`], of the factors only
+    /// the tree's entries).
+    fn scatter(&mut self) {
+        let reads_m: [bool; N] = std::array::from_fn(|i| {
+            self.lanes[i]
+                .as_ref()
+                .is_some_and(|l| l.run.simulation().reads_mass_matrix())
+        });
+        let lanes = self.out.as_ref().expect("gathered");
+        let mut runs = self.lanes.iter_mut();
+        let mut outs: [Option<StageOut<'_>>; N] = std::array::from_fn(|_| {
+            runs.next()
+                .and_then(Option::as_mut)
+                .map(|l| l.run.simulation_mut().stage_out())
+        });
+        let mut m = field(&mut outs, |o| o.m.as_mut_slice());
+        for (d, reads) in m.iter_mut().zip(reads_m) {
+            if !reads {
+                *d = None;
+            }
+        }
+        copy_lanes(&lanes.m, m, 0..lanes.m.len());
+        let factors = field(&mut outs, |o| o.factors.factors_mut());
+        copy_lanes(&lanes.factors, factors, self.factor_entries.iter().copied());
+        copy_lanes(&lanes.c, field(&mut outs, |o| o.c.as_mut_slice()), 0..lanes.c.len());
+        for (a, l) in lanes.jacobians.iter().enumerate() {
+            let base = field(&mut outs, |o| o.jacobians[a].base.as_mut_slice());
+            copy_lanes(&l.base, base, 0..l.base.len());
+            let joints = field(&mut outs, |o| o.jacobians[a].joints.as_mut_slice());
+            copy_lanes(&l.joints, joints, 0..l.joints.len());
+        }
+        for (a, l) in lanes.tip_poses.iter().enumerate() {
+            let rotation = field(&mut outs, |o| o.tip_poses[a].rotation.as_flattened_mut());
+            copy_lanes(l.rotation.as_flattened(), rotation, 0..9);
+            copy_lanes(&l.origin, field(&mut outs, |o| &mut o.tip_poses[a].origin[..]), 0..3);
+        }
     }
 }
 
@@ -300,30 +347,29 @@ fn guarded<T>(f: impl FnOnce() -> Result<T, SimError>) -> Result<T, Stop> {
     }
 }
 
-/// Writes lane `i` of the lane stage `lanes` into the scalar `out`.
-fn scatter<const N: usize>(lanes: &LaneStage<N>, i: usize, out: &mut StageOut<'_>)
-where
-    LaneCount<N>: SupportedLaneCount,
-{
-    copy_lane(&lanes.m, i, out.m.as_mut_slice());
-    copy_lane(&lanes.factors, i, out.factors.factors_mut());
-    copy_lane(&lanes.c, i, out.c.as_mut_slice());
-    for (l, s) in lanes.jacobians.iter().zip(out.jacobians.iter_mut()) {
-        copy_lane(&l.base, i, s.base.as_mut_slice());
-        copy_lane(&l.joints, i, s.joints.as_mut_slice());
-    }
-    for (l, s) in lanes.tip_poses.iter().zip(out.tip_poses.iter_mut()) {
-        copy_lane(l.rotation.as_flattened(), i, s.rotation.as_flattened_mut());
-        copy_lane(&l.origin, i, &mut s.origin);
-    }
+/// One buffer of every lane's stage output (none for a lane without a run).
+fn field<'o, const N: usize>(
+    outs: &'o mut [Option<StageOut<'_>>; N],
+    buffer: impl Fn(&'o mut StageOut<'_>) -> &'o mut [f64],
+) -> [Option<&'o mut [f64]>; N] {
+    outs.each_mut().map(|o| o.as_mut().map(&buffer))
 }
 
-/// `out[k]` = lane `i` of `lanes[k]`.
-fn copy_lane<const N: usize>(lanes: &[Lanes<N>], i: usize, out: &mut [f64])
+/// `dst[i][k]` = lane `i` of `src[k]` for every `k` of `at` and every lane
+/// with a destination.
+fn copy_lanes<const N: usize>(src: &[Lanes<N>], mut dst: [Option<&mut [f64]>; N], at: impl Iterator<Item = usize>)
 where
     LaneCount<N>: SupportedLaneCount,
 {
-    for (o, l) in out.iter_mut().zip(as_arrays(lanes)) {
-        *o = l[i];
+    if dst.iter().all(Option::is_none) {
+        return;
+    }
+    let src = as_arrays(src);
+    for k in at {
+        for (d, v) in dst.iter_mut().zip(src[k]) {
+            if let Some(d) = d {
+                d[k] = v;
+            }
+        }
     }
 }

@@ -116,6 +116,23 @@ impl TreeFactorization {
         &self.parent
     }
 
+    /// The indices of the factor buffer inside the tree's sparsity (the
+    /// diagonal and L_ki, i an ancestor of k): all that [`Self::solve`] and
+    /// [`Self::is_positive_definite`] read.
+    pub fn entries(&self) -> Vec<usize> {
+        let nv = self.nv();
+        let mut entries = Vec::new();
+        for k in 0..nv {
+            entries.push(k + k * nv);
+            let mut i = self.parent[k];
+            while i != ROOT {
+                entries.push(k + i * nv);
+                i = self.parent[i];
+            }
+        }
+        entries
+    }
+
     /// The factors of the last M (see [`factor_in_place`]).
     pub fn factors(&self) -> &[f64] {
         &self.h
@@ -183,6 +200,24 @@ mod tests {
             for (a, e) in x.iter().zip(expect.iter()) {
                 assert!((a - e).abs() < 1e-14, "{a} vs {e}");
             }
+        }
+    }
+
+    #[test]
+    fn the_entries_are_all_that_the_solve_reads() {
+        let branched = TreeFactorization::with_parents(vec![ROOT, 0, 1, 1, 3, 2, 5]);
+        for mut f in [branched, TreeFactorization::dense(7)] {
+            assert!(f.factor(&tree_matrix(&f)));
+            let mut sparse = f.clone();
+            sparse.h.fill(f64::NAN);
+            for k in f.entries() {
+                sparse.h[k] = f.h[k];
+            }
+            let (mut x, mut y): (Vec<f64>, Vec<f64>) = (0..7).map(|i| (i as f64).cos()).map(|v| (v, v)).unzip();
+            f.solve(&mut x);
+            sparse.solve(&mut y);
+            assert!(sparse.is_positive_definite());
+            assert_eq!(x, y);
         }
     }
 
