@@ -12,7 +12,7 @@ use spacearm_runtime::study::output::{self, RUNS, STUDY, SUMMARY};
 use spacearm_runtime::study::retain::{self, History};
 use spacearm_runtime::study::scenario_runner::ScenarioRunner;
 use spacearm_runtime::study::{
-    self, Columns, LaneStages, Lockstep, Row, RunCapture, Shard, Study, StudyError, StudyMeta, Summary,
+    self, Columns, LaneDynamics, LaneKernels, Lockstep, Row, RunCapture, Shard, Study, StudyError, StudyMeta, Summary,
 };
 
 use super::CliError;
@@ -78,8 +78,8 @@ fn parse_lanes(s: &str) -> Result<LaneCount, String> {
     }
 }
 
-/// The lane stage of the study's robot for `--lanes` (`None`: one run at a time).
-fn lane_stages(study: &Study, args: &Args) -> Result<Option<LaneStages>, CliError> {
+/// The lane functions of the study's robot for `--lanes` (`None`: one run at a time).
+fn lane_dynamics(study: &Study, args: &Args) -> Result<Option<LaneDynamics>, CliError> {
     let doc = &study.document;
     let robot = doc
         .parse_scenario(&doc.text)
@@ -98,8 +98,18 @@ fn lane_stages(study: &Study, args: &Args) -> Result<Option<LaneStages>, CliErro
         LaneCount::Exactly(n) => n,
     };
     let stages = match lanes {
-        4 => generated::find_lanes::<4>(&robot).map(|f| LaneStages::Four(f.stage)),
-        _ => generated::find_lanes::<8>(&robot).map(|f| LaneStages::Eight(f.stage)),
+        4 => generated::find_lanes::<4>(&robot).map(|f| {
+            LaneDynamics::Four(LaneKernels {
+                stage: f.stage,
+                solve: f.solve_mass_matrix,
+            })
+        }),
+        _ => generated::find_lanes::<8>(&robot).map(|f| {
+            LaneDynamics::Eight(LaneKernels {
+                stage: f.stage,
+                solve: f.solve_mass_matrix,
+            })
+        }),
     };
     stages.map(Some).ok_or_else(|| {
         CliError::Input(format!(
@@ -250,9 +260,9 @@ pub fn run_study(args: &Args, observer: &dyn Observer) -> Result<StudyRun, CliEr
         observer.finished(row)
     };
     let start = Instant::now();
-    match lane_stages(&study, args)? {
-        Some(stage) => {
-            let workers = Lockstep { threads, stage };
+    match lane_dynamics(&study, args)? {
+        Some(dynamics) => {
+            let workers = Lockstep { threads, dynamics };
             study::execute_in_lanes(&study, args.seed, &*runner, &columns, &todo, workers, &finished)
         }
         None => study::execute(&study, args.seed, &*runner, &columns, &todo, threads, &finished),

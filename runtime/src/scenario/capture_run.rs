@@ -70,7 +70,8 @@ impl CaptureRun {
 }
 
 /// A capture run driven stage by stage: [`Simulation::begin_stage`], the
-/// dynamics stage, [`SteppedCapture::end_stage`], until it finishes or
+/// dynamics stage, [`Simulation::end_stage_force`], the solve,
+/// [`SteppedCapture::finish_stage`], until it finishes or
 /// fails; then [`SteppedCapture::finish`]. The report is the one
 /// [`CaptureRun::run`] gives.
 pub struct SteppedCapture<L> {
@@ -89,9 +90,9 @@ impl<L: Sink> SteppedCapture<L> {
         &mut self.run.sim
     }
 
-    /// Completes the current stage (see [`Simulation::end_stage`]).
-    pub fn end_stage(&mut self) -> Result<Progress, SimError> {
-        self.run.sim.end_stage(&mut self.probe)
+    /// Completes the current stage, eta' solved (see [`Simulation::finish_stage`]).
+    pub fn finish_stage(&mut self) -> Result<Progress, SimError> {
+        self.run.sim.finish_stage(&mut self.probe)
     }
 
     /// The report of the run, `stopped` by an error or not, and its log.

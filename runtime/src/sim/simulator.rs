@@ -149,8 +149,8 @@ struct Plant {
 
 impl Plant {
     /// The generalised force [Fb + F_env; tau + tau_env] + J^T Fh_b - C into
-    /// `force`, then eta' = M^-1 force in place.
-    fn accelerations(&mut self, t: f64) -> Result<(), SimError> {
+    /// `force` (eta' = M^-1 force is [`Self::solve`]'s).
+    fn generalized_force(&mut self, t: f64) -> Result<(), SimError> {
         let s = &self.snapshot;
         for i in 0..6 {
             self.force[i] = self.base_actuator[i] + self.loads.base[i] - s.c[i];
@@ -164,8 +164,12 @@ impl Plant {
         if !s.positive_definite {
             return Err(SimError::MassMatrix { t });
         }
-        self.dynamics.solve_mass_matrix(&s.factors, &mut self.force);
         Ok(())
+    }
+
+    /// eta' = M^-1 force, in place.
+    fn solve(&mut self) {
+        self.dynamics.solve_mass_matrix(&self.snapshot.factors, &mut self.force);
     }
 
     /// A controller evaluation: the environment's hook, the jets at a
@@ -247,24 +251,31 @@ impl Plant {
         self.snapshot.finish_update(self.dynamics.model(), definite);
     }
 
-    /// The part of f(t, y) after the dynamics stage: loads, environment,
-    /// controller, forward dynamics and the rates into `dy`.
+    /// The part of f(t, y) after the dynamics stage up to the solve: loads,
+    /// environment (its rates into `dy`), controller and the generalised force.
     fn end_rate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SimError> {
         let layout = self.layout;
         let state = StateView::new(layout, y);
-        let (q, eta) = (state.q(), state.eta());
         self.loads.clear();
-        let (robot_rates, env_rates) = dy.split_at_mut(layout.extra().start);
         let at = StageTime {
             t,
             step_start: self.step_start,
         };
+        let env_rates = &mut dy[layout.extra()];
         self.environment
             .evaluate(at, state.extra(), &self.snapshot, &mut self.loads, env_rates);
         if self.control_now {
-            self.control(at, q, state.extra())?;
+            self.control(at, state.q(), state.extra())?;
         }
-        self.accelerations(t)?;
+        self.generalized_force(t)
+    }
+
+    /// The robot's rates into `dy`, once `force` holds eta'.
+    fn robot_rates(&self, y: &[f64], dy: &mut [f64]) {
+        let layout = self.layout;
+        let state = StateView::new(layout, y);
+        let eta = state.eta();
+        let robot_rates = &mut dy[..layout.extra().start];
         let (r_dot, quat_dot) = base_pose_rate(
             &state.quaternion(),
             &Vector3::new(eta[0], eta[1], eta[2]),
@@ -275,7 +286,6 @@ impl Plant {
         robot_rates[layout.q()].copy_from_slice(&eta[6..]);
         robot_rates[layout.eta()].copy_from_slice(&self.force);
         robot_rates[layout.impulse()].copy_from_slice(&self.impulse_rates());
-        Ok(())
     }
 }
 
@@ -308,6 +318,8 @@ pub struct Simulation {
     started: Option<std::time::Instant>,
     /// The caller writes the current dynamics stage ([`Simulation::stage_out`]).
     external_stage: bool,
+    /// Whether M is positive definite, from a caller that left the factors out.
+    external_definite: Option<bool>,
 }
 
 impl Simulation {
@@ -387,6 +399,7 @@ impl Simulation {
             finishing: false,
             started: None,
             external_stage: false,
+            external_definite: None,
         })
     }
 
@@ -533,9 +546,10 @@ impl Simulation {
 
     /// Where a caller that evaluates the dynamics stage itself writes it
     /// (it must be the backend's `stage` at [`stage_point`](Self::stage_point)),
-    /// before [`end_stage`](Self::end_stage). M may be left out where
+    /// before [`end_stage`](Self::end_stage) (or its parts). M may be left out where
     /// [`reads_mass_matrix`](Self::reads_mass_matrix) is false, and of the
-    /// factors only the entries of the tree's sparsity are read.
+    /// factors only the entries of the tree's sparsity are read, none if the
+    /// caller solves itself and [`set_positive_definite`](Self::set_positive_definite).
     pub fn stage_out(&mut self) -> StageOut<'_> {
         self.external_stage = true;
         self.plant.snapshot.stage_out()
@@ -545,13 +559,47 @@ impl Simulation {
     /// part of f after the dynamics, then the integrator: logging at a
     /// step's first stage, the RK4 update after its last).
     pub fn end_stage(&mut self, sink: &mut dyn Sink) -> Result<Progress, SimError> {
+        self.end_stage_force()?;
+        self.plant.solve();
+        self.finish_stage(sink)
+    }
+
+    /// The first part of [`end_stage`](Self::end_stage), for a caller that
+    /// solves M eta' = f itself: the plant's part of f up to the
+    /// generalised force f ([`stage_force`](Self::stage_force)).
+    pub fn end_stage_force(&mut self) -> Result<(), SimError> {
         if std::mem::take(&mut self.external_stage) {
-            let definite = self.plant.snapshot.factors.is_positive_definite();
+            let definite = self
+                .external_definite
+                .take()
+                .unwrap_or_else(|| self.plant.snapshot.factors.is_positive_definite());
             self.plant.snapshot.finish_update(self.plant.dynamics.model(), definite);
         }
         let (t, i) = (self.stage_time(), self.stage);
         let (point, rate) = self.rk4.stage(i, &self.y);
-        self.plant.end_rate(t, point, rate)?;
+        self.plant.end_rate(t, point, rate)
+    }
+
+    /// The generalised force f of the stage after
+    /// [`end_stage_force`](Self::end_stage_force), which a caller that
+    /// solves itself replaces by eta' = M^-1 f before
+    /// [`finish_stage`](Self::finish_stage).
+    pub fn stage_force(&mut self) -> &mut [f64] {
+        &mut self.plant.force
+    }
+
+    /// Tells a stage written through [`stage_out`](Self::stage_out) whose
+    /// factors are left out (the caller solves) whether M was positive definite.
+    pub fn set_positive_definite(&mut self, definite: bool) {
+        self.external_definite = Some(definite);
+    }
+
+    /// The last part of [`end_stage`](Self::end_stage), eta' in
+    /// [`stage_force`](Self::stage_force): the rates, logging and the integrator.
+    pub fn finish_stage(&mut self, sink: &mut dyn Sink) -> Result<Progress, SimError> {
+        let i = self.stage;
+        let (point, rate) = self.rk4.stage(i, &self.y);
+        self.plant.robot_rates(point, rate);
         if self.records() {
             self.record(sink);
         }

@@ -24,39 +24,56 @@ use super::execute::OnFinished;
 use super::outcome::{RunCapture, RunOutcome, checked, panic_failure, run_guarded};
 use super::spec::Study;
 use super::table::{Columns, Row};
-use crate::dynamics::{StageOut, TreeFactorization};
+use crate::dynamics::StageOut;
+use crate::dynamics::tree_factorization::is_positive_pivot;
 use crate::model::Model;
 use crate::sim::{Progress, SimError, Simulation};
 
 /// A robot's lane `stage` function (the generated `LaneFunctions::stage`).
 pub type LaneStageFn<const N: usize> = fn(&[Lanes<N>], &[Lanes<N>], &mut LaneStage<N>);
 
-/// The lane stage of a study at a lane count the build has.
+/// A robot's lane solve with the factors of M (the generated
+/// `LaneFunctions::solve_mass_matrix`).
+pub type LaneSolveFn<const N: usize> = fn(&[Lanes<N>], &mut [Lanes<N>]);
+
+/// The generated lane functions a study in lockstep calls.
 #[derive(Debug, Clone, Copy)]
-pub enum LaneStages {
-    /// Four lanes.
-    Four(LaneStageFn<4>),
-    /// Eight lanes.
-    Eight(LaneStageFn<8>),
+pub struct LaneKernels<const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    /// The dynamics stage.
+    pub stage: LaneStageFn<N>,
+    /// eta' = M^-1 f with the stage's factors.
+    pub solve: LaneSolveFn<N>,
 }
 
-impl LaneStages {
+/// The lane functions of a study at a lane count the build has.
+#[derive(Debug, Clone, Copy)]
+pub enum LaneDynamics {
+    /// Four lanes.
+    Four(LaneKernels<4>),
+    /// Eight lanes.
+    Eight(LaneKernels<8>),
+}
+
+impl LaneDynamics {
     /// The lane count.
     pub fn lanes(&self) -> usize {
         match self {
-            LaneStages::Four(_) => 4,
-            LaneStages::Eight(_) => 8,
+            LaneDynamics::Four(_) => 4,
+            LaneDynamics::Eight(_) => 8,
         }
     }
 }
 
-/// The workers of a study in lockstep: `threads` threads of the lanes of `stage`.
+/// The workers of a study in lockstep: `threads` threads of the lanes of `dynamics`.
 #[derive(Debug, Clone, Copy)]
 pub struct Lockstep {
     /// Worker threads.
     pub threads: usize,
-    /// The lane stage (its lane count is the lanes per thread).
-    pub stage: LaneStages,
+    /// The lane functions (their lane count is the lanes per thread).
+    pub dynamics: LaneDynamics,
 }
 
 /// A run driven stage by stage ([`RunCapture::stepped`]).
@@ -67,8 +84,9 @@ pub trait SteppedRun {
     /// The run's simulation, to begin a stage and write its dynamics.
     fn simulation_mut(&mut self) -> &mut Simulation;
 
-    /// Completes the current stage, its dynamics written.
-    fn end_stage(&mut self) -> Result<Progress, SimError>;
+    /// Completes the current stage after [`Simulation::end_stage_force`]
+    /// and the solve ([`Simulation::finish_stage`] with the run's sink).
+    fn finish_stage(&mut self) -> Result<Progress, SimError>;
 
     /// The run's outcome, `stopped` by an error or not.
     fn finish(self: Box<Self>, stopped: Option<SimError>) -> RunOutcome;
@@ -88,7 +106,7 @@ pub fn execute_in_lanes(
     workers: Lockstep,
     finished: &OnFinished<'_>,
 ) -> Result<(), StudyError> {
-    let Lockstep { threads, stage } = workers;
+    let Lockstep { threads, dynamics } = workers;
     let queue = Queue {
         study,
         seed,
@@ -104,9 +122,9 @@ pub fn execute_in_lanes(
                 let queue = &queue;
                 std::thread::Builder::new()
                     .name(format!("study-{i}"))
-                    .spawn_scoped(scope, move || match stage {
-                        LaneStages::Four(f) => Worker::<4>::new(queue, f).run(),
-                        LaneStages::Eight(f) => Worker::<8>::new(queue, f).run(),
+                    .spawn_scoped(scope, move || match dynamics {
+                        LaneDynamics::Four(f) => Worker::<4>::new(queue, f).run(),
+                        LaneDynamics::Eight(f) => Worker::<8>::new(queue, f).run(),
                     })
                     .map_err(|e| StudyError::Other(format!("cannot start {threads} threads: {e}")))
             })
@@ -167,29 +185,29 @@ where
     LaneCount<N>: SupportedLaneCount,
 {
     queue: &'q Queue<'a>,
-    stage: LaneStageFn<N>,
+    kernels: LaneKernels<N>,
     lanes: [Option<Lane<'q>>; N],
     /// The gathered q and eta of every lane, and the lane stage's outputs.
     q: Vec<Lanes<N>>,
     eta: Vec<Lanes<N>>,
     out: Option<LaneStage<N>>,
-    /// The entries of the factors that a run reads ([`TreeFactorization::entries`]).
-    factor_entries: Vec<usize>,
+    /// The gathered generalised forces, solved in place.
+    force: Vec<Lanes<N>>,
 }
 
 impl<'q, 'a, const N: usize> Worker<'q, 'a, N>
 where
     LaneCount<N>: SupportedLaneCount,
 {
-    fn new(queue: &'q Queue<'a>, stage: LaneStageFn<N>) -> Self {
+    fn new(queue: &'q Queue<'a>, kernels: LaneKernels<N>) -> Self {
         Worker {
             queue,
-            stage,
+            kernels,
             lanes: std::array::from_fn(|_| None),
             q: Vec::new(),
             eta: Vec::new(),
             out: None,
-            factor_entries: Vec::new(),
+            force: Vec::new(),
         }
     }
 
@@ -215,32 +233,59 @@ where
     }
 
     /// One stage of every lane: each begins its stage, one lane stage call
-    /// evaluates the dynamics of all, each ends its stage.
+    /// evaluates the dynamics of all, each computes its generalised force,
+    /// one lane solve gives the accelerations of all, each ends its stage.
     fn round(&mut self) -> Result<(), StudyError> {
-        for i in 0..N {
-            let begun = self.lanes[i]
-                .as_mut()
-                .map(|l| guarded(|| l.run.simulation_mut().begin_stage()));
-            if let Some(Err(stop)) = begun {
-                end_lane(self.queue, &mut self.lanes[i], stop)?;
-            }
-        }
+        self.each_lane(|run| run.simulation_mut().begin_stage().map(|()| Progress::Running))?;
         if !self.gather() {
             return Ok(());
         }
         let out = self.out.as_mut().expect("gathered");
-        (self.stage)(&self.q, &self.eta, out);
+        (self.kernels.stage)(&self.q, &self.eta, out);
         self.scatter();
+        self.each_lane(|run| run.simulation_mut().end_stage_force().map(|()| Progress::Running))?;
+        self.solve();
+        self.each_lane(|run| run.finish_stage())
+    }
+
+    /// `step` on the run of every lane (errors and panics caught), ending
+    /// the runs it finishes or stops.
+    fn each_lane(
+        &mut self,
+        step: impl Fn(&mut (dyn SteppedRun + 'q)) -> Result<Progress, SimError>,
+    ) -> Result<(), StudyError> {
         for i in 0..N {
             let Some(lane) = self.lanes[i].as_mut() else { continue };
-            let ended = guarded(|| lane.run.end_stage());
-            match ended {
+            match guarded(|| step(&mut *lane.run)) {
                 Ok(Progress::Running) => {}
                 Ok(Progress::Finished) => end_lane(self.queue, &mut self.lanes[i], Stop::Finished)?,
                 Err(stop) => end_lane(self.queue, &mut self.lanes[i], stop)?,
             }
         }
         Ok(())
+    }
+
+    /// eta' = M^-1 f of every lane with a run, in one lane solve with the
+    /// lane stage's factors.
+    fn solve(&mut self) {
+        let force = as_arrays_mut(&mut self.force);
+        for (i, lane) in self.lanes.iter_mut().enumerate() {
+            if let Some(lane) = lane {
+                for (x, f) in force.iter_mut().zip(lane.run.simulation_mut().stage_force()) {
+                    x[i] = *f;
+                }
+            }
+        }
+        let out = self.out.as_ref().expect("gathered");
+        (self.kernels.solve)(&out.factors, &mut self.force);
+        let force = as_arrays(&self.force);
+        for (i, lane) in self.lanes.iter_mut().enumerate() {
+            if let Some(lane) = lane {
+                for (f, x) in lane.run.simulation_mut().stage_force().iter_mut().zip(force) {
+                    *f = x[i];
+                }
+            }
+        }
     }
 
     /// Gathers q and eta of the lanes with a run (a lane without one takes
@@ -258,7 +303,7 @@ where
             self.q = vec![Lanes::splat(0.0); model.dof()];
             self.eta = vec![Lanes::splat(0.0); model.dof() + 6];
             self.out = Some(LaneStage::for_model(model));
-            self.factor_entries = TreeFactorization::for_model(model).entries();
+            self.force = vec![Lanes::splat(0.0); model.nv()];
         }
         let points: [(&[f64], &[f64]); N] = sims.map(Simulation::stage_point);
         let (q, eta) = (as_arrays_mut(&mut self.q), as_arrays_mut(&mut self.eta));
@@ -280,15 +325,20 @@ where
 {
     /// Writes each lane of the lane stage into its run's snapshot, one pass
     /// over the outputs for all lanes: what the run reads at its stage (M
-    /// only where [`Simulation::reads_mass_matrix`], of the factors only
-    /// the tree's entries).
+    /// only where [`Simulation::reads_mass_matrix`]; not the factors, which
+    /// only the lane solve reads, but whether M is positive definite).
     fn scatter(&mut self) {
-        let reads_m: [bool; N] = std::array::from_fn(|i| {
-            self.lanes[i]
-                .as_ref()
-                .is_some_and(|l| l.run.simulation().reads_mass_matrix())
-        });
         let lanes = self.out.as_ref().expect("gathered");
+        let nv = lanes.c.len();
+        let pivots = as_arrays(&lanes.factors);
+        let mut reads_m = [false; N];
+        for (i, lane) in self.lanes.iter_mut().enumerate() {
+            if let Some(lane) = lane {
+                let sim = lane.run.simulation_mut();
+                reads_m[i] = sim.reads_mass_matrix();
+                sim.set_positive_definite((0..nv).fold(true, |ok, k| ok & is_positive_pivot(pivots[k + k * nv][i])));
+            }
+        }
         let mut runs = self.lanes.iter_mut();
         let mut outs: [Option<StageOut<'_>>; N] = std::array::from_fn(|_| {
             runs.next()
@@ -301,20 +351,18 @@ where
                 *d = None;
             }
         }
-        copy_lanes(&lanes.m, m, 0..lanes.m.len());
-        let factors = field(&mut outs, |o| o.factors.factors_mut());
-        copy_lanes(&lanes.factors, factors, self.factor_entries.iter().copied());
-        copy_lanes(&lanes.c, field(&mut outs, |o| o.c.as_mut_slice()), 0..lanes.c.len());
+        copy_lanes(&lanes.m, m);
+        copy_lanes(&lanes.c, field(&mut outs, |o| o.c.as_mut_slice()));
         for (a, l) in lanes.jacobians.iter().enumerate() {
             let base = field(&mut outs, |o| o.jacobians[a].base.as_mut_slice());
-            copy_lanes(&l.base, base, 0..l.base.len());
+            copy_lanes(&l.base, base);
             let joints = field(&mut outs, |o| o.jacobians[a].joints.as_mut_slice());
-            copy_lanes(&l.joints, joints, 0..l.joints.len());
+            copy_lanes(&l.joints, joints);
         }
         for (a, l) in lanes.tip_poses.iter().enumerate() {
             let rotation = field(&mut outs, |o| o.tip_poses[a].rotation.as_flattened_mut());
-            copy_lanes(l.rotation.as_flattened(), rotation, 0..9);
-            copy_lanes(&l.origin, field(&mut outs, |o| &mut o.tip_poses[a].origin[..]), 0..3);
+            copy_lanes(l.rotation.as_flattened(), rotation);
+            copy_lanes(&l.origin, field(&mut outs, |o| &mut o.tip_poses[a].origin[..]));
         }
     }
 }
@@ -355,20 +403,18 @@ fn field<'o, const N: usize>(
     outs.each_mut().map(|o| o.as_mut().map(&buffer))
 }
 
-/// `dst[i][k]` = lane `i` of `src[k]` for every `k` of `at` and every lane
-/// with a destination.
-fn copy_lanes<const N: usize>(src: &[Lanes<N>], mut dst: [Option<&mut [f64]>; N], at: impl Iterator<Item = usize>)
+/// `dst[i][k]` = lane `i` of `src[k]` for every lane with a destination.
+fn copy_lanes<const N: usize>(src: &[Lanes<N>], mut dst: [Option<&mut [f64]>; N])
 where
     LaneCount<N>: SupportedLaneCount,
 {
     if dst.iter().all(Option::is_none) {
         return;
     }
-    let src = as_arrays(src);
-    for k in at {
-        for (d, v) in dst.iter_mut().zip(src[k]) {
+    for (k, src) in as_arrays(src).iter().enumerate() {
+        for (d, v) in dst.iter_mut().zip(src) {
             if let Some(d) = d {
-                d[k] = v;
+                d[k] = *v;
             }
         }
     }

@@ -46,7 +46,7 @@ use std::path::Path;
 pub use document::ScenarioDocument;
 pub use error::StudyError;
 pub use execute::execute;
-pub use lockstep::{LaneStages, Lockstep, execute_in_lanes};
+pub use lockstep::{LaneDynamics, LaneKernels, Lockstep, execute_in_lanes};
 pub use outcome::{METRICS, RunCapture, RunOutcome};
 pub use sampling::SampledParameters;
 pub use spec::Study;

@@ -252,8 +252,8 @@ impl SteppedRun for SteppedScenario<'_> {
         self.capture.simulation_mut()
     }
 
-    fn end_stage(&mut self) -> Result<Progress, SimError> {
-        self.capture.end_stage()
+    fn finish_stage(&mut self) -> Result<Progress, SimError> {
+        self.capture.finish_stage()
     }
 
     fn finish(self: Box<Self>, stopped: Option<SimError>) -> RunOutcome {

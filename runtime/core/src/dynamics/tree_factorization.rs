@@ -79,6 +79,12 @@ fn subtract_ancestors<S: Scalar>(parent: &[usize], h: &[S], x: &mut [S], i: usiz
     x[i] = x[i] - h[i + j * parent.len()] * x[j];
 }
 
+/// Whether a diagonal entry of the factors, 1 / D_k, is a positive finite
+/// pivot (M is positive definite when every one is).
+pub fn is_positive_pivot(inverse_pivot: f64) -> bool {
+    inverse_pivot > 0.0 && inverse_pivot.is_finite()
+}
+
 /// Factorisation workspace: the parent array and the factors.
 #[derive(Debug, Clone)]
 pub struct TreeFactorization {
@@ -116,23 +122,6 @@ impl TreeFactorization {
         &self.parent
     }
 
-    /// The indices of the factor buffer inside the tree's sparsity (the
-    /// diagonal and L_ki, i an ancestor of k): all that [`Self::solve`] and
-    /// [`Self::is_positive_definite`] read.
-    pub fn entries(&self) -> Vec<usize> {
-        let nv = self.nv();
-        let mut entries = Vec::new();
-        for k in 0..nv {
-            entries.push(k + k * nv);
-            let mut i = self.parent[k];
-            while i != ROOT {
-                entries.push(k + i * nv);
-                i = self.parent[i];
-            }
-        }
-        entries
-    }
-
     /// The factors of the last M (see [`factor_in_place`]).
     pub fn factors(&self) -> &[f64] {
         &self.h
@@ -154,10 +143,8 @@ impl TreeFactorization {
 
     /// Whether the last factorisation had only positive, finite pivots.
     pub fn is_positive_definite(&self) -> bool {
-        self.h
-            .iter()
-            .step_by(self.nv() + 1)
-            .all(|inv| *inv > 0.0 && inv.is_finite())
+        let nv = self.nv();
+        (0..nv).fold(true, |ok, k| ok & is_positive_pivot(self.h[k + k * nv]))
     }
 
     /// Solves M x = b in place (`x` holds b on entry), with the last factors.
@@ -200,24 +187,6 @@ mod tests {
             for (a, e) in x.iter().zip(expect.iter()) {
                 assert!((a - e).abs() < 1e-14, "{a} vs {e}");
             }
-        }
-    }
-
-    #[test]
-    fn the_entries_are_all_that_the_solve_reads() {
-        let branched = TreeFactorization::with_parents(vec![ROOT, 0, 1, 1, 3, 2, 5]);
-        for mut f in [branched, TreeFactorization::dense(7)] {
-            assert!(f.factor(&tree_matrix(&f)));
-            let mut sparse = f.clone();
-            sparse.h.fill(f64::NAN);
-            for k in f.entries() {
-                sparse.h[k] = f.h[k];
-            }
-            let (mut x, mut y): (Vec<f64>, Vec<f64>) = (0..7).map(|i| (i as f64).cos()).map(|v| (v, v)).unzip();
-            f.solve(&mut x);
-            sparse.solve(&mut y);
-            assert!(sparse.is_positive_definite());
-            assert_eq!(x, y);
         }
     }
 
