@@ -404,17 +404,15 @@ fn field<'o, const N: usize>(
 }
 
 /// `dst[i][k]` = lane `i` of `src[k]` for every lane with a destination.
-fn copy_lanes<const N: usize>(src: &[Lanes<N>], mut dst: [Option<&mut [f64]>; N])
+fn copy_lanes<const N: usize>(src: &[Lanes<N>], dst: [Option<&mut [f64]>; N])
 where
     LaneCount<N>: SupportedLaneCount,
 {
-    if dst.iter().all(Option::is_none) {
-        return;
-    }
-    for (k, src) in as_arrays(src).iter().enumerate() {
-        for (d, v) in dst.iter_mut().zip(src) {
-            if let Some(d) = d {
-                d[k] = *v;
+    let src = as_arrays(src);
+    for (i, dst) in dst.into_iter().enumerate() {
+        if let Some(dst) = dst {
+            for (d, s) in dst.iter_mut().zip(src) {
+                *d = s[i];
             }
         }
     }
