@@ -4,7 +4,9 @@
 //! message as `spacearm check`.
 //!
 //! The nested builds use their own target folder (`target/new-layout-test`),
-//! so they neither wait on nor invalidate the outer build.
+//! so they neither wait on nor invalidate the outer build. They are release
+//! builds: at the dev profile's opt-level 1, LLVM's mem2reg takes over 15
+//! minutes on the long lane functions (the release build of the crate, 1 to 2).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -88,6 +90,7 @@ fn a_new_description_is_generated_compiled_and_matches_generic() {
     let urdf = add_urdf(dir.path());
     let args = [
         "run",
+        "--release",
         "-q",
         "-p",
         "spacearm-generated",
@@ -120,7 +123,7 @@ fn a_new_description_is_generated_compiled_and_matches_generic() {
     );
 
     std::fs::write(&file, NEW_ROBOT.replace("mass: 250.0", "mass: -1.0")).unwrap();
-    let out = cargo(dir.path(), &["build", "-q", "-p", "spacearm-generated"]);
+    let out = cargo(dir.path(), &["build", "--release", "-q", "-p", "spacearm-generated"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "a bad description must fail the build");
     assert!(

@@ -401,8 +401,8 @@ fn monte_carlo<'py>(
         resume,
         run_timeout,
         max_steps,
-        // One capture at a time: the scalar path (lanes are opt-in on the command line).
-        lanes: study_cli::LaneCount::Exactly(1),
+        // As on the command line: lanes where they pay (the rows are the same at any lane count).
+        lanes: study_cli::LaneCount::Auto,
     };
     let done = interruptible(py, |stop| study_cli::run_study(&args, &StopFlag(stop)))?.map_err(py_err)?;
     if out.is_some() {

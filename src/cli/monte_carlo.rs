@@ -56,15 +56,15 @@ pub struct Args {
     /// Step limit of one run (overrides `study.limits.steps`); reproducible, unlike the wall-time limit.
     #[arg(long, value_name = "STEPS", value_parser = clap::value_parser!(u64).range(1..))]
     pub max_steps: Option<u64>,
-    /// Captures per thread advanced in lockstep on SIMD lanes: 1 (one at a time, the default), 4, 8, or auto (4 if the generated backend has lane functions for the robot, else 1). Every run gives the same row, bit for bit, at any lane count; the lane stage is about 3x faster per capture, but the whole capture study took 0.95x the time of --lanes 1 at 4 lanes and 1.13x at 8 on this 2-core machine (README, Monte-Carlo studies), so lanes are opt-in. Under lanes a run's wall-time limit counts the N captures of its thread. Needs --backend generated; runs that are not captures run one at a time.
-    #[arg(long, value_name = "1|4|8|auto", default_value = "1", value_parser = parse_lanes)]
+    /// Captures per thread advanced in lockstep on SIMD lanes: auto (the default: 4 with the generated backend when the robot has lane functions, the build has 256-bit vectors (AVX2) and the study has at least 4 runs to do per thread; else 1), 1 (one at a time), 4 or 8. Every run gives the same row, bit for bit, at any lane count, so the choice changes only the speed (measured figures: README, "Lanes in a study"). Under lanes a run's wall time, for its wall-time limit, is its thread's over the lane count. 4 and 8 need --backend generated; runs that are not captures run one at a time.
+    #[arg(long, value_name = "1|4|8|auto", default_value = "auto", value_parser = parse_lanes)]
     pub lanes: LaneCount,
 }
 
 /// The `--lanes` of a study.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LaneCount {
-    /// 4 where the robot has lane functions, else 1.
+    /// 4 where lanes pay (see [`Args::lanes`]), else 1.
     Auto,
     /// This many.
     Exactly(usize),
@@ -78,8 +78,15 @@ fn parse_lanes(s: &str) -> Result<LaneCount, String> {
     }
 }
 
-/// The lane functions of the study's robot for `--lanes` (`None`: one run at a time).
-fn lane_dynamics(study: &Study, args: &Args) -> Result<Option<LaneDynamics>, CliError> {
+/// Whether `--lanes auto` gives 4 lanes: 256-bit vectors in the build and at
+/// least 4 runs to do per thread (fewer would leave lanes idle).
+fn auto_lanes(runs: usize, threads: usize) -> bool {
+    cfg!(target_feature = "avx2") && runs >= 4 * threads
+}
+
+/// The lane functions of the study's robot for `--lanes` and `runs` runs to
+/// do on `threads` threads (`None`: one run at a time).
+fn lane_dynamics(study: &Study, args: &Args, runs: usize, threads: usize) -> Result<Option<LaneDynamics>, CliError> {
     let doc = &study.document;
     let robot = doc
         .parse_scenario(&doc.text)
@@ -88,7 +95,7 @@ fn lane_dynamics(study: &Study, args: &Args) -> Result<Option<LaneDynamics>, Cli
         .name;
     let generated = args.backend == Backend::Generated;
     let lanes = match args.lanes {
-        LaneCount::Auto if generated && generated::find_lanes::<4>(&robot).is_some() => 4,
+        LaneCount::Auto if generated && auto_lanes(runs, threads) && generated::find_lanes::<4>(&robot).is_some() => 4,
         LaneCount::Auto | LaneCount::Exactly(1) => return Ok(None),
         LaneCount::Exactly(n) if !generated => {
             return Err(CliError::Input(format!(
@@ -134,12 +141,8 @@ pub(super) fn study_error(e: StudyError) -> CliError {
     }
 }
 
-/// The runner of one study's runs.
-///
-/// The capture of a tumbling target (issue 5) is not in this build yet, so
-/// every study runs its scenario on the simulator of `spacearm simulate`
-/// ([`ScenarioRunner`]: success is reaching the end; capture metrics stay
-/// empty). The capture runner goes here, chosen by the scenario's kind.
+/// The runner of one study's runs ([`ScenarioRunner`]: a capture where the
+/// scenario has a target, else the simulation of `spacearm simulate`).
 fn runner<'a>(study: &'a Study, args: &Args) -> Result<Box<dyn RunCapture + 'a>, CliError> {
     let backend = args.backend;
     let dynamics = move |d: &RobotDescription| backend::dynamics(d, backend).map_err(|e| e.to_string());
@@ -260,7 +263,7 @@ pub fn run_study(args: &Args, observer: &dyn Observer) -> Result<StudyRun, CliEr
         observer.finished(row)
     };
     let start = Instant::now();
-    match lane_dynamics(&study, args)? {
+    match lane_dynamics(&study, args, todo.len(), threads)? {
         Some(dynamics) => {
             let workers = Lockstep { threads, dynamics };
             study::execute_in_lanes(&study, args.seed, &*runner, &columns, &todo, workers, &finished)

@@ -19,6 +19,7 @@ use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
 
 use crate::Model;
 use crate::dynamics::kinematics::Pose;
+use crate::dynamics::tree_factorization::is_positive_pivot;
 use crate::trig;
 
 /// The lane counts [`Lanes`] supports (see [`SupportedLaneCount`]).
@@ -276,7 +277,7 @@ where
     let mut definite = [true; N];
     for d in factors.iter().step_by(nv + 1) {
         for (ok, inv) in definite.iter_mut().zip(d.to_array()) {
-            *ok &= inv > 0.0 && inv.is_finite();
+            *ok &= is_positive_pivot(inv);
         }
     }
     definite

@@ -109,13 +109,15 @@ impl Watchdog {
     /// Steps between two looks at the clock.
     const CLOCK_EVERY: usize = 256;
 
-    /// The first limit `k` steps after `start` passed, if any.
-    fn passed(&self, k: usize, start: std::time::Instant) -> Option<String> {
+    /// The first limit `k` steps after `start` passed, if any, for a run
+    /// that shares its thread's wall clock with `sharing - 1` others (its
+    /// wall time is the elapsed time over `sharing`).
+    fn passed(&self, k: usize, start: std::time::Instant, sharing: usize) -> Option<String> {
         if let Some(n) = self.steps.filter(|&n| k >= n) {
             return Some(format!("{n} steps"));
         }
         let wall = self.wall_s.filter(|_| k.is_multiple_of(Self::CLOCK_EVERY))?;
-        (start.elapsed().as_secs_f64() > wall).then(|| format!("{wall} s of wall time"))
+        (start.elapsed().as_secs_f64() / sharing as f64 > wall).then(|| format!("{wall} s of wall time"))
     }
 }
 
@@ -316,6 +318,8 @@ pub struct Simulation {
     finishing: bool,
     /// When the run started (its first stage).
     started: Option<std::time::Instant>,
+    /// Runs advanced in lockstep on this run's thread, itself included.
+    sharing: usize,
     /// The caller writes the current dynamics stage ([`Simulation::stage_out`]).
     external_stage: bool,
     /// Whether M is positive definite, from a caller that left the factors out.
@@ -398,6 +402,7 @@ impl Simulation {
             stage: 0,
             finishing: false,
             started: None,
+            sharing: 1,
             external_stage: false,
             external_definite: None,
         })
@@ -426,6 +431,12 @@ impl Simulation {
     /// Limits [`run`](Self::run) to `watchdog`'s wall time and steps.
     pub fn set_watchdog(&mut self, watchdog: Watchdog) {
         self.watchdog = watchdog;
+    }
+
+    /// Tells the run that its thread advances `runs` runs in lockstep, itself
+    /// included: its wall time, for the watchdog, is then its thread's over `runs`.
+    pub fn share_wall_clock(&mut self, runs: usize) {
+        self.sharing = runs.max(1);
     }
 
     /// The tips' impedance references.
@@ -501,7 +512,7 @@ impl Simulation {
         if self.stage == 0 {
             if self.k >= self.timing.steps {
                 self.finishing = true;
-            } else if let Some(limit) = self.watchdog.passed(self.k, start) {
+            } else if let Some(limit) = self.watchdog.passed(self.k, start, self.sharing) {
                 return Err(SimError::Timeout { t: self.time(), limit });
             }
         }
@@ -655,5 +666,29 @@ impl Simulation {
             momentum,
             environment: &*plant.environment,
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::time::{Duration, Instant};
+
+    use super::Watchdog;
+
+    #[test]
+    fn a_run_that_shares_its_thread_has_the_share_of_its_wall_time() {
+        let watchdog = Watchdog {
+            wall_s: Some(2.0),
+            steps: None,
+        };
+        let start = Instant::now() - Duration::from_secs(3);
+        let k = Watchdog::CLOCK_EVERY;
+        assert_eq!(watchdog.passed(k, start, 1).as_deref(), Some("2 s of wall time"));
+        assert_eq!(watchdog.passed(k, start, 2), None);
+        assert_eq!(
+            watchdog.passed(k + 1, start, 1),
+            None,
+            "the clock is read every CLOCK_EVERY steps"
+        );
     }
 }

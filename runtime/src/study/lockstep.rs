@@ -8,6 +8,10 @@
 //! the scalar stage on lane i, every row is bit-identical to the scalar
 //! path's.
 //!
+//! A run's wall time, for its watchdog, is its thread's over N
+//! ([`Simulation::share_wall_clock`]), so that a wall-time limit means
+//! about what it means for a run alone.
+//!
 //! Lanes do not wait for each other: each holds a run at its own stage. A
 //! run that ends (finished, failed, panicked) gives its row and its lane
 //! takes the next run of the study from a queue shared by the workers (lane
@@ -15,9 +19,11 @@
 //! another lane's state, and its result is dropped.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use spacearm_core::lanes::{LaneCount, LaneStage, Lanes, SupportedLaneCount, as_arrays, as_arrays_mut};
+use spacearm_core::lanes::{
+    LaneCount, LaneStage, Lanes, SupportedLaneCount, as_arrays, as_arrays_mut, positive_definite,
+};
 
 use super::StudyError;
 use super::execute::OnFinished;
@@ -25,7 +31,6 @@ use super::outcome::{RunCapture, RunOutcome, checked, panic_failure, run_guarded
 use super::spec::Study;
 use super::table::{Columns, Row};
 use crate::dynamics::StageOut;
-use crate::dynamics::tree_factorization::is_positive_pivot;
 use crate::model::Model;
 use crate::sim::{Progress, SimError, Simulation};
 
@@ -115,6 +120,7 @@ pub fn execute_in_lanes(
         todo,
         next: AtomicUsize::new(0),
         finished,
+        stopped: AtomicBool::new(false),
     };
     std::thread::scope(|scope| {
         let workers: Vec<_> = (0..threads.max(1))
@@ -145,14 +151,19 @@ struct Queue<'a> {
     todo: &'a [usize],
     next: AtomicUsize,
     finished: &'a OnFinished<'a>,
+    /// `finished` failed: no run starts any more.
+    stopped: AtomicBool,
 }
 
 impl Queue<'_> {
     /// The next run that can be stepped, finishing (as a scalar run) those
-    /// that cannot; `None` when the study has no run left (or when
-    /// `finished` failed: the error is returned).
+    /// that cannot; `None` when the study has no run left or has stopped
+    /// (or when `finished` failed: the error is returned).
     fn next_stepped(&self) -> Result<Option<Lane<'_>>, StudyError> {
         loop {
+            if self.stopped.load(Ordering::Relaxed) {
+                return Ok(None);
+            }
             let Some(&k) = self.todo.get(self.next.fetch_add(1, Ordering::Relaxed)) else {
                 return Ok(None);
             };
@@ -168,8 +179,13 @@ impl Queue<'_> {
         }
     }
 
+    /// Hands the run's row to `finished`; its error stops the study.
     fn finish(&self, params: &super::SampledParameters, outcome: RunOutcome) -> Result<(), StudyError> {
-        (self.finished)(&Row::new(self.columns, params, &outcome), outcome.history.as_ref())
+        let done = (self.finished)(&Row::new(self.columns, params, &outcome), outcome.history.as_ref());
+        if done.is_err() {
+            self.stopped.store(true, Ordering::Relaxed);
+        }
+        done
     }
 }
 
@@ -193,6 +209,8 @@ where
     out: Option<LaneStage<N>>,
     /// The gathered generalised forces, solved in place.
     force: Vec<Lanes<N>>,
+    /// The first error of `finished`; the worker then takes no new run.
+    error: Option<StudyError>,
 }
 
 impl<'q, 'a, const N: usize> Worker<'q, 'a, N>
@@ -208,61 +226,76 @@ where
             eta: Vec::new(),
             out: None,
             force: Vec::new(),
+            error: None,
         }
     }
 
-    /// Runs lanes until the queue is empty and every lane has finished.
+    /// Runs lanes until the queue is empty and every lane has finished. An
+    /// error of `finished` stops the study, as in `execute`: no run starts
+    /// after it, the runs under way end and are written, and the first
+    /// error is returned.
     fn run(mut self) -> Result<(), StudyError> {
         loop {
-            self.refill()?;
+            self.refill();
             if self.lanes.iter().all(Option::is_none) {
-                return Ok(());
+                return self.error.map_or(Ok(()), Err);
             }
-            self.round()?;
+            self.round();
+        }
+    }
+
+    /// Keeps the first error of `finished`.
+    fn keep(&mut self, done: Result<(), StudyError>) {
+        if let Err(e) = done {
+            self.error.get_or_insert(e);
         }
     }
 
     /// Gives every empty lane the study's next run, if any.
-    fn refill(&mut self) -> Result<(), StudyError> {
+    fn refill(&mut self) {
         for i in 0..N {
             if self.lanes[i].is_none() {
-                self.lanes[i] = self.queue.next_stepped()?;
+                let next = self.queue.next_stepped();
+                let next = next.unwrap_or_else(|e| {
+                    self.keep(Err(e));
+                    None
+                });
+                self.lanes[i] = next.map(|mut lane| {
+                    lane.run.simulation_mut().share_wall_clock(N);
+                    lane
+                });
             }
         }
-        Ok(())
     }
 
     /// One stage of every lane: each begins its stage, one lane stage call
     /// evaluates the dynamics of all, each computes its generalised force,
     /// one lane solve gives the accelerations of all, each ends its stage.
-    fn round(&mut self) -> Result<(), StudyError> {
-        self.each_lane(|run| run.simulation_mut().begin_stage().map(|()| Progress::Running))?;
+    fn round(&mut self) {
+        self.each_lane(|run| run.simulation_mut().begin_stage().map(|()| Progress::Running));
         if !self.gather() {
-            return Ok(());
+            return;
         }
         let out = self.out.as_mut().expect("gathered");
         (self.kernels.stage)(&self.q, &self.eta, out);
         self.scatter();
-        self.each_lane(|run| run.simulation_mut().end_stage_force().map(|()| Progress::Running))?;
+        self.each_lane(|run| run.simulation_mut().end_stage_force().map(|()| Progress::Running));
         self.solve();
-        self.each_lane(|run| run.finish_stage())
+        self.each_lane(|run| run.finish_stage());
     }
 
     /// `step` on the run of every lane (errors and panics caught), ending
     /// the runs it finishes or stops.
-    fn each_lane(
-        &mut self,
-        step: impl Fn(&mut (dyn SteppedRun + 'q)) -> Result<Progress, SimError>,
-    ) -> Result<(), StudyError> {
+    fn each_lane(&mut self, step: impl Fn(&mut (dyn SteppedRun + 'q)) -> Result<Progress, SimError>) {
         for i in 0..N {
             let Some(lane) = self.lanes[i].as_mut() else { continue };
-            match guarded(|| step(&mut *lane.run)) {
-                Ok(Progress::Running) => {}
-                Ok(Progress::Finished) => end_lane(self.queue, &mut self.lanes[i], Stop::Finished)?,
-                Err(stop) => end_lane(self.queue, &mut self.lanes[i], stop)?,
-            }
+            let done = match guarded(|| step(&mut *lane.run)) {
+                Ok(Progress::Running) => continue,
+                Ok(Progress::Finished) => end_lane(self.queue, &mut self.lanes[i], Stop::Finished),
+                Err(stop) => end_lane(self.queue, &mut self.lanes[i], stop),
+            };
+            self.keep(done);
         }
-        Ok(())
     }
 
     /// eta' = M^-1 f of every lane with a run, in one lane solve with the
@@ -329,14 +362,13 @@ where
     /// only the lane solve reads, but whether M is positive definite).
     fn scatter(&mut self) {
         let lanes = self.out.as_ref().expect("gathered");
-        let nv = lanes.c.len();
-        let pivots = as_arrays(&lanes.factors);
+        let definite = positive_definite(&lanes.factors, lanes.c.len());
         let mut reads_m = [false; N];
         for (i, lane) in self.lanes.iter_mut().enumerate() {
             if let Some(lane) = lane {
                 let sim = lane.run.simulation_mut();
                 reads_m[i] = sim.reads_mass_matrix();
-                sim.set_positive_definite((0..nv).fold(true, |ok, k| ok & is_positive_pivot(pivots[k + k * nv][i])));
+                sim.set_positive_definite(definite[i]);
             }
         }
         let mut runs = self.lanes.iter_mut();
