@@ -21,9 +21,7 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use spacearm_core::lanes::{
-    LaneCount, LaneStage, Lanes, SupportedLaneCount, as_arrays, as_arrays_mut, positive_definite,
-};
+use spacearm_core::lanes::{LaneCount, LaneStage, Lanes, SupportedLaneCount, as_arrays, as_arrays_mut};
 
 use super::StudyError;
 use super::execute::OnFinished;
@@ -362,7 +360,7 @@ where
     /// only the lane solve reads, but whether M is positive definite).
     fn scatter(&mut self) {
         let lanes = self.out.as_ref().expect("gathered");
-        let definite = positive_definite(&lanes.factors, lanes.c.len());
+        let definite = lanes.positive_definite();
         let mut reads_m = [false; N];
         for (i, lane) in self.lanes.iter_mut().enumerate() {
             if let Some(lane) = lane {
