@@ -274,12 +274,28 @@ where
         if !self.gather() {
             return;
         }
-        let out = self.out.as_mut().expect("gathered");
-        (self.kernels.stage)(&self.q, &self.eta, out);
+        let (stage, out) = (self.kernels.stage, self.out.as_mut().expect("gathered"));
+        let (q, eta) = (&self.q, &self.eta);
+        if let Err(payload) = catch_unwind(AssertUnwindSafe(|| stage(q, eta, out))) {
+            return self.end_all(&*payload);
+        }
         self.scatter();
         self.each_lane(|run| run.simulation_mut().end_stage_force().map(|()| Progress::Running));
-        self.solve();
+        if let Err(payload) = catch_unwind(AssertUnwindSafe(|| self.solve())) {
+            return self.end_all(&*payload);
+        }
         self.each_lane(|run| run.finish_stage());
+    }
+
+    /// Ends every lane's run as failed by `payload`, a panic of a lane call
+    /// (which all of them shared).
+    fn end_all(&mut self, payload: &(dyn std::any::Any + Send)) {
+        for i in 0..N {
+            if self.lanes[i].is_some() {
+                let done = end_lane(self.queue, &mut self.lanes[i], Stop::Panic(panic_failure(payload)));
+                self.keep(done);
+            }
+        }
     }
 
     /// `step` on the run of every lane (errors and panics caught), ending
