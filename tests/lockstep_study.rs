@@ -6,7 +6,8 @@
 //! value), so lanes end at different times and take the next runs (refill),
 //! and with 7 runs some lanes stay empty. Half run their controller at
 //! 500 Hz, so that some recorded stages (the momentum, from M) are not
-//! controller evaluations.
+//! controller evaluations. An error writing a row stops a lockstep study
+//! as it stops one at one lane: the runs under way end and are handed over.
 
 mod common;
 
@@ -167,4 +168,62 @@ fn lane_counts_the_build_cannot_serve_are_refused() {
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
         assert!(err.contains(says), "{args:?}: {err}");
     }
+}
+
+/// The generated 4-lane functions of `two_arm_6dof`.
+fn four_lanes() -> spacearm::runtime::study::LaneDynamics {
+    let f = spacearm_generated::find_lanes::<4>("two_arm_6dof").expect("lane functions");
+    spacearm::runtime::study::LaneDynamics::Four(spacearm::runtime::study::LaneKernels {
+        stage: f.stage,
+        solve: f.solve_mass_matrix,
+    })
+}
+
+#[test]
+fn an_error_writing_a_row_stops_the_study_after_the_runs_under_way() {
+    use spacearm::runtime::study::scenario_runner::ScenarioRunner;
+    use spacearm::runtime::study::table::{Columns, Row};
+    use spacearm::runtime::study::{Lockstep, RunCapture, Study, StudyError, execute_in_lanes};
+    use std::sync::Mutex;
+
+    let dir = tempfile::tempdir().unwrap();
+    // Runs that start stepping (none ends at set-up), so that every lane
+    // fills, of two lengths, so that some are under way when the first ends.
+    let base = common::workspace().join("scenarios/capture.yaml");
+    let text = format!(
+        "extends: {}\nname: stop_study\nduration: 0.05\nstudy:\n  parameters:\n    duration: [0.02, 0.05]\n    target.spin_rate_deg_s: {{uniform: {{min: 2.0, max: 10.0}}}}\n",
+        base.display()
+    );
+    let path = dir.path().join("stop.yaml");
+    std::fs::write(&path, text).unwrap();
+    let study = Study::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
+    let generated =
+        |d: &_| spacearm::backend::dynamics(d, spacearm::backend::Backend::Generated).map_err(|e| e.to_string());
+    let runner = ScenarioRunner::new(&study, Box::new(generated)).unwrap_or_else(|e| panic!("{e}"));
+    let columns = Columns {
+        parameters: study.columns(),
+        metrics: runner.metric_names(),
+    };
+    // Every write fails ("a full disk"), after the row is seen.
+    let seen = Mutex::new(Vec::new());
+    let finished = |row: &Row, _: Option<&_>| {
+        seen.lock().unwrap().push(row.run);
+        Err(StudyError::Other("disk full".into()))
+    };
+    let workers = Lockstep {
+        threads: 1,
+        dynamics: four_lanes(),
+    };
+    let todo: Vec<usize> = (0..12).collect();
+    let result = execute_in_lanes(&study, 3, &runner, &columns, &todo, workers, &finished);
+    assert!(
+        matches!(&result, Err(e) if e.to_string().contains("disk full")),
+        "{result:?}"
+    );
+    // The thread's 4 lanes were filled before any run ended: those 4 runs
+    // (of both lengths) end and are handed over; no run starts after the
+    // first error.
+    let mut seen = seen.into_inner().unwrap();
+    seen.sort();
+    assert_eq!(seen, [0, 1, 2, 3]);
 }
