@@ -315,22 +315,16 @@ where
     /// eta' = M^-1 f of every lane with a run, in one lane solve with the
     /// lane stage's factors.
     fn solve(&mut self) {
-        let force = as_arrays_mut(&mut self.force);
         for (i, lane) in self.lanes.iter_mut().enumerate() {
             if let Some(lane) = lane {
-                for (x, f) in force.iter_mut().zip(lane.run.simulation_mut().stage_force()) {
-                    x[i] = *f;
-                }
+                write_lane(&mut self.force, i, lane.run.simulation_mut().stage_force());
             }
         }
         let out = self.out.as_ref().expect("gathered");
         (self.kernels.solve)(&out.factors, &mut self.force);
-        let force = as_arrays(&self.force);
         for (i, lane) in self.lanes.iter_mut().enumerate() {
             if let Some(lane) = lane {
-                for (f, x) in lane.run.simulation_mut().stage_force().iter_mut().zip(force) {
-                    *f = x[i];
-                }
+                read_lane(&self.force, i, lane.run.simulation_mut().stage_force());
             }
         }
     }
@@ -352,15 +346,10 @@ where
             self.out = Some(LaneStage::for_model(model));
             self.force = vec![Lanes::splat(0.0); model.nv()];
         }
-        let points: [(&[f64], &[f64]); N] = sims.map(Simulation::stage_point);
-        let (q, eta) = (as_arrays_mut(&mut self.q), as_arrays_mut(&mut self.eta));
-        for (i, (lane_q, lane_eta)) in points.iter().enumerate() {
-            for (q, x) in q.iter_mut().zip(*lane_q) {
-                q[i] = *x;
-            }
-            for (eta, x) in eta.iter_mut().zip(*lane_eta) {
-                eta[i] = *x;
-            }
+        for (i, sim) in sims.iter().enumerate() {
+            let (q, eta) = sim.stage_point();
+            write_lane(&mut self.q, i, q);
+            write_lane(&mut self.eta, i, eta);
         }
         true
     }
@@ -454,12 +443,29 @@ fn copy_lanes<const N: usize>(src: &[Lanes<N>], dst: [Option<&mut [f64]>; N])
 where
     LaneCount<N>: SupportedLaneCount,
 {
-    let src = as_arrays(src);
     for (i, dst) in dst.into_iter().enumerate() {
         if let Some(dst) = dst {
-            for (d, s) in dst.iter_mut().zip(src) {
-                *d = s[i];
-            }
+            read_lane(src, i, dst);
         }
+    }
+}
+
+/// `dst[k]` = lane `i` of `src[k]`.
+fn read_lane<const N: usize>(src: &[Lanes<N>], i: usize, dst: &mut [f64])
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    for (d, s) in dst.iter_mut().zip(as_arrays(src)) {
+        *d = s[i];
+    }
+}
+
+/// Lane `i` of `dst[k]` = `src[k]`.
+fn write_lane<const N: usize>(dst: &mut [Lanes<N>], i: usize, src: &[f64])
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    for (d, s) in as_arrays_mut(dst).iter_mut().zip(src) {
+        d[i] = *s;
     }
 }
