@@ -39,7 +39,7 @@
 //!
 //! Jh* has one row per task coordinate (6 per arm, 3 for a translation-only
 //! arm) and one column per joint; every arm needs at least as many joints as
-//! task rows. Square: LU with partial pivoting. More joints than rows:
+//! task rows. Square: Gaussian elimination with partial pivoting. More joints than rows:
 //! minimum-norm joint accelerations q'' = Jh*^T (Jh* Jh*^T)^-1 r (the
 //! self-motion is left free). The policy acts on the smallest singular value
 //! sigma of Jh* ([`super::singularity`]: a rigorous lower bound at every
@@ -55,7 +55,7 @@ use std::ops::Range;
 
 use nalgebra::{Matrix3, Vector3, Vector6};
 
-use super::linalg::{self, Cholesky6, Lu};
+use super::linalg::{self, Cholesky6};
 use super::rotation::{left_jacobian, left_jacobian_inverse, left_jacobian_inverse_rate, rotation_vector};
 use super::singularity::SingularityMonitor;
 use super::{ControlError, ControlInput, JointController, TipReference};
@@ -192,12 +192,11 @@ struct Workspace {
     jt_fh: Vec<f64>,
     /// Desired inertial tip accelerations a_d.
     accel: Vec<Vector6<f64>>,
-    /// LU of a square Jh*.
-    lu: Option<Lu>,
+    /// A square Jh*'s copy that its elimination overwrites (empty if Jh*
+    /// is not square).
+    elimination: Vec<f64>,
     /// Cholesky factor of Jh* Jh*^T (+ l^2 I), k x k.
     y: Vec<f64>,
-    /// Scratch of max(k, n).
-    tmp: Vec<f64>,
 }
 
 /// What the controller knows of sigma_min(Jh*) at the last evaluation.
@@ -269,9 +268,8 @@ impl ImpedanceController {
             fh_b: vec![Vector6::zeros(); model.arms.len()],
             jt_fh: vec![0.0; model.nv()],
             accel: vec![Vector6::zeros(); model.arms.len()],
-            lu: (k == n).then(|| Lu::new(k)),
+            elimination: if k == n { vec![0.0; k * k] } else { Vec::new() },
             y: vec![0.0; k * k],
-            tmp: vec![0.0; k.max(n)],
         };
         Ok(ImpedanceController {
             config,
@@ -415,24 +413,21 @@ impl ImpedanceController {
         self.damping = lambda2.sqrt();
         let ws = &mut self.ws;
         let (k, n) = (ws.r.len(), ws.qdd.len());
-        match ws.lu.as_mut() {
-            Some(lu) if lambda2 == 0.0 => {
-                if !lu.factor(&ws.jh) {
-                    return Err(singular(0.0));
-                }
-                ws.qdd.copy_from_slice(&ws.r);
-                lu.solve(&mut ws.qdd, &mut ws.tmp);
+        if lambda2 == 0.0 && k == n {
+            ws.elimination.copy_from_slice(&ws.jh);
+            ws.qdd.copy_from_slice(&ws.r);
+            if !linalg::solve_in_place(&mut ws.elimination, n, &mut ws.qdd) {
+                return Err(singular(0.0));
             }
-            _ => {
-                if !linalg::gram_cholesky(&ws.jh, k, n, lambda2, &mut ws.y) {
-                    return Err(singular(self.monitor.get_mut().exact(&ws.jh)));
-                }
-                linalg::cholesky_solve(&ws.y, k, &mut ws.r);
-                // q'' = Jh*^T y.
-                ws.qdd.fill(0.0);
-                for (row, y) in ws.jh.chunks_exact(n).zip(&ws.r) {
-                    linalg::axpy(&mut ws.qdd, *y, row);
-                }
+        } else {
+            if !linalg::gram_cholesky(&ws.jh, k, n, lambda2, &mut ws.y) {
+                return Err(singular(self.monitor.get_mut().exact(&ws.jh)));
+            }
+            linalg::cholesky_solve(&ws.y, k, &mut ws.r);
+            // q'' = Jh*^T y.
+            ws.qdd.fill(0.0);
+            for (row, y) in ws.jh.chunks_exact(n).zip(&ws.r) {
+                linalg::axpy(&mut ws.qdd, *y, row);
             }
         }
         Ok(())

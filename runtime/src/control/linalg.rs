@@ -7,7 +7,8 @@
 //! runs over whole rows (dot products and axpys, which the compiler
 //! vectorises), never over strided columns.
 //!
-//! - [`Lu`]: P A = L U with partial pivoting (row swaps are contiguous).
+//! - [`solve_in_place`]: A x = b by Gaussian elimination with partial
+//!   pivoting, b carried along (row swaps are contiguous).
 //! - [`Cholesky6`]: Hb = L L^T of the 6 x 6 base inertia, and solves with
 //!   one or many right-hand sides.
 //! - [`gram_cholesky`] / [`cholesky_solve`]: A A^T + l^2 I = L L^T.
@@ -40,90 +41,6 @@ fn two_rows(data: &mut [f64], n: usize, k: usize, i: usize) -> (&[f64], &mut [f6
     debug_assert!(k < i);
     let (upper, lower) = data.split_at_mut(i * n);
     (&upper[k * n..(k + 1) * n], &mut lower[..n])
-}
-
-/// LU factorisation with partial pivoting of an n x n matrix, P A = L U.
-///
-/// The elimination updates whole rows (row_i -= l row_k over all n
-/// columns: one vector loop of fixed length, no short tails) and keeps the
-/// multipliers apart in `l`; the part of `u` left of the diagonal is then
-/// rounding residue that nothing reads.
-#[derive(Debug, Clone)]
-pub struct Lu {
-    n: usize,
-    /// U on and above the diagonal.
-    u: Vec<f64>,
-    /// L strictly below the diagonal (unit diagonal implied).
-    l: Vec<f64>,
-    /// 1 / U_ii.
-    inv_diag: Vec<f64>,
-    perm: Vec<usize>,
-}
-
-impl Lu {
-    /// Storage for n x n matrices.
-    pub fn new(n: usize) -> Self {
-        Lu {
-            n,
-            u: vec![0.0; n * n],
-            l: vec![0.0; n * n],
-            inv_diag: vec![0.0; n],
-            perm: (0..n).collect(),
-        }
-    }
-
-    /// Factors the row-major `a`; `false` if a pivot is zero or not finite.
-    pub fn factor(&mut self, a: &[f64]) -> bool {
-        let n = self.n;
-        self.u.copy_from_slice(&a[..n * n]);
-        for (i, p) in self.perm.iter_mut().enumerate() {
-            *p = i;
-        }
-        let u = self.u.as_mut_slice();
-        for k in 0..n {
-            let pivot = (k..n)
-                .max_by(|&i, &j| u[i * n + k].abs().total_cmp(&u[j * n + k].abs()))
-                .unwrap_or(k);
-            let d = u[pivot * n + k];
-            if d == 0.0 || !d.is_finite() {
-                return false;
-            }
-            if pivot != k {
-                let (upper, lower) = u.split_at_mut(pivot * n);
-                upper[k * n..(k + 1) * n].swap_with_slice(&mut lower[..n]);
-                let (upper, lower) = self.l.split_at_mut(pivot * n);
-                upper[k * n..k * n + k].swap_with_slice(&mut lower[..k]);
-                self.perm.swap(pivot, k);
-            }
-            let inv = 1.0 / d;
-            self.inv_diag[k] = inv;
-            for i in k + 1..n {
-                let (rk, ri) = two_rows(u, n, k, i);
-                let l = ri[k] * inv;
-                self.l[i * n + k] = l;
-                axpy(ri, -l, rk);
-            }
-        }
-        true
-    }
-
-    /// Solves A x = b in place (`b` holds b on entry) with the last factors;
-    /// `tmp` holds n values.
-    pub fn solve(&self, b: &mut [f64], tmp: &mut [f64]) {
-        let n = self.n;
-        let y = &mut tmp[..n];
-        for (i, y) in y.iter_mut().enumerate() {
-            *y = b[self.perm[i]];
-        }
-        for i in 1..n {
-            y[i] -= dot(&self.l[i * n..i * n + i], &y[..i]);
-        }
-        for i in (0..n).rev() {
-            let row = &self.u[i * n..(i + 1) * n];
-            y[i] = (y[i] - dot(&row[i + 1..], &y[i + 1..])) * self.inv_diag[i];
-        }
-        b[..n].copy_from_slice(y);
-    }
 }
 
 /// The Cholesky factor L (lower, row-major) of a 6 x 6 SPD matrix, with
@@ -220,6 +137,44 @@ pub fn cholesky_solve(l: &[f64], k: usize, b: &mut [f64]) {
     }
 }
 
+/// Solves A x = b in place by Gaussian elimination with partial pivoting,
+/// b carried along (`a` row-major n x n, overwritten; `b` becomes x).
+/// `false` if a pivot is zero or not finite.
+pub fn solve_in_place(a: &mut [f64], n: usize, b: &mut [f64]) -> bool {
+    for k in 0..n {
+        let mut pivot = k;
+        let mut best = a[k * n + k].abs();
+        for i in k + 1..n {
+            let v = a[i * n + k].abs();
+            pivot = if v > best { i } else { pivot };
+            best = best.max(v);
+        }
+        let d = a[pivot * n + k];
+        if d == 0.0 || !d.is_finite() {
+            return false;
+        }
+        if pivot != k {
+            let (upper, lower) = a.split_at_mut(pivot * n);
+            upper[k * n..(k + 1) * n].swap_with_slice(&mut lower[..n]);
+            b.swap(pivot, k);
+        }
+        let inv = 1.0 / d;
+        a[k * n + k] = inv;
+        let (bk, below) = b[k..n].split_first_mut().expect("k < n");
+        for (i, bi) in (k + 1..n).zip(below) {
+            let (rk, ri) = two_rows(a, n, k, i);
+            let l = ri[k] * inv;
+            axpy(&mut ri[k + 1..], -l, &rk[k + 1..]);
+            *bi -= l * *bk;
+        }
+    }
+    for i in (0..n).rev() {
+        let row = &a[i * n..(i + 1) * n];
+        b[i] = (b[i] - dot(&row[i + 1..], &b[i + 1..n])) * row[i];
+    }
+    true
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -238,27 +193,32 @@ mod tests {
     }
 
     #[test]
-    fn lu_solves() {
+    fn elimination_solves() {
         let a = test_matrix(7, 7, 3);
         let x = DVector::from_fn(7, |i, _| i as f64 - 2.5);
-        let mut lu = Lu::new(7);
-        assert!(lu.factor(&row_major(&a)));
-        let mut tmp = vec![0.0; 7];
         let mut b = (&a * &x).as_slice().to_vec();
-        lu.solve(&mut b, &mut tmp);
+        assert!(solve_in_place(&mut row_major(&a), 7, &mut b));
         for i in 0..7 {
             assert!((b[i] - x[i]).abs() < 1e-12, "{b:?}");
         }
     }
 
     #[test]
-    fn lu_reports_an_exactly_singular_matrix() {
+    fn elimination_pivots_past_a_zero_diagonal() {
+        let a = DMatrix::from_row_slice(3, 3, &[0.0, 2.0, 1.0, 1.0, 0.0, 3.0, 4.0, 1.0, 0.0]);
+        let x = DVector::from_row_slice(&[1.0, -2.0, 0.5]);
+        let mut b = (&a * &x).as_slice().to_vec();
+        assert!(solve_in_place(&mut row_major(&a), 3, &mut b));
+        assert!(b.iter().zip(x.iter()).all(|(b, x)| (b - x).abs() < 1e-14), "{b:?}");
+    }
+
+    #[test]
+    fn elimination_reports_an_exactly_singular_matrix() {
         let mut a = test_matrix(4, 4, 5);
         let row = a.row(1).into_owned();
         a.set_row(3, &(row * 2.0));
         a.set_row(2, &nalgebra::RowDVector::zeros(4));
-        let mut lu = Lu::new(4);
-        assert!(!lu.factor(&row_major(&a)));
+        assert!(!solve_in_place(&mut row_major(&a), 4, &mut [1.0; 4]));
     }
 
     fn spd6() -> DMatrix<f64> {
