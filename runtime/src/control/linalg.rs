@@ -13,21 +13,28 @@
 //!   one or many right-hand sides.
 //! - [`gram_cholesky`] / [`cholesky_solve`]: A A^T + l^2 I = L L^T.
 
-/// a . b, summed in four interleaved partial sums (one vector register:
-/// a sum in strict order cannot be vectorised), over the shorter length.
+/// The sum of `f(a_i, b_i)` over the shorter length, in four interleaved
+/// partial sums (one vector register: a sum in strict order cannot be
+/// vectorised).
 #[inline]
-pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+pub fn paired_sum(a: &[f64], b: &[f64], f: impl Fn(f64, f64) -> f64) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
     let mut acc = [0.0; 4];
     let (ac, bc) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = ac.remainder().iter().zip(bc.remainder()).map(|(x, y)| x * y).sum();
+    let tail: f64 = ac.remainder().iter().zip(bc.remainder()).map(|(x, y)| f(*x, *y)).sum();
     for (x, y) in ac.zip(bc) {
         for i in 0..4 {
-            acc[i] += x[i] * y[i];
+            acc[i] += f(x[i], y[i]);
         }
     }
     (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
+}
+
+/// a . b over the shorter length ([`paired_sum`] of the products).
+#[inline]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    paired_sum(a, b, |x, y| x * y)
 }
 
 /// y += alpha x.

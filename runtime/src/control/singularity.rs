@@ -43,7 +43,7 @@
 //! sigma_min carries a relative error of about eps (sigma_max/sigma_min)^2,
 //! 1e-9 at a condition number of 3,000: far inside the 1e-3 a policy needs.
 
-use super::linalg::dot;
+use super::linalg::{dot, paired_sum};
 
 /// Relative tolerance of a running minimum of sigma_min
 /// ([`Sample::min_singular_value_below`](crate::sim::Sample::min_singular_value_below)):
@@ -97,7 +97,7 @@ impl SingularityMonitor {
         if self.reference_sigma.is_nan() {
             return f64::NEG_INFINITY;
         }
-        let d2: f64 = a.iter().zip(&self.reference).map(|(x, r)| (x - r) * (x - r)).sum();
+        let d2 = paired_sum(a, &self.reference, |x, r| (x - r) * (x - r));
         self.reference_sigma - d2.sqrt()
     }
 
