@@ -8,6 +8,8 @@
 //! 500 Hz, so that some recorded stages (the momentum, from M) are not
 //! controller evaluations. An error writing a row stops a lockstep study
 //! as it stops one at one lane: the runs under way end and are handed over.
+//! A lane whose M is not positive definite fails its own run, as the
+//! scalar path does, and leaves the rows of the other lanes' runs as they are.
 
 mod common;
 
@@ -179,31 +181,54 @@ fn four_lanes() -> spacearm::runtime::study::LaneDynamics {
     })
 }
 
+/// A capture study of `name` in `dir`: capture.yaml for `duration` s with
+/// the study `parameters` (YAML lines under `parameters:`).
+fn capture_study(dir: &Path, name: &str, duration: f64, parameters: &str) -> spacearm::runtime::study::Study {
+    let base = common::workspace().join("scenarios/capture.yaml");
+    let text = format!(
+        "extends: {}\nname: {name}\nduration: {duration}\nstudy:\n  parameters:\n{parameters}",
+        base.display()
+    );
+    let path = dir.join(format!("{name}.yaml"));
+    std::fs::write(&path, text).unwrap();
+    spacearm::runtime::study::Study::from_file(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The runner of `study` on the generated backend, and its row columns.
+fn generated_runner(
+    study: &spacearm::runtime::study::Study,
+) -> (
+    spacearm::runtime::study::scenario_runner::ScenarioRunner<'_>,
+    spacearm::runtime::study::table::Columns,
+) {
+    use spacearm::runtime::study::RunCapture;
+    let generated =
+        |d: &_| spacearm::backend::dynamics(d, spacearm::backend::Backend::Generated).map_err(|e| e.to_string());
+    let runner = spacearm::runtime::study::scenario_runner::ScenarioRunner::new(study, Box::new(generated))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let columns = spacearm::runtime::study::table::Columns {
+        parameters: study.columns(),
+        metrics: runner.metric_names(),
+    };
+    (runner, columns)
+}
+
 #[test]
 fn an_error_writing_a_row_stops_the_study_after_the_runs_under_way() {
-    use spacearm::runtime::study::scenario_runner::ScenarioRunner;
-    use spacearm::runtime::study::table::{Columns, Row};
-    use spacearm::runtime::study::{Lockstep, RunCapture, Study, StudyError, execute_in_lanes};
+    use spacearm::runtime::study::table::Row;
+    use spacearm::runtime::study::{Lockstep, StudyError, execute_in_lanes};
     use std::sync::Mutex;
 
     let dir = tempfile::tempdir().unwrap();
     // Runs that start stepping (none ends at set-up), so that every lane
     // fills, of two lengths, so that some are under way when the first ends.
-    let base = common::workspace().join("scenarios/capture.yaml");
-    let text = format!(
-        "extends: {}\nname: stop_study\nduration: 0.05\nstudy:\n  parameters:\n    duration: [0.02, 0.05]\n    target.spin_rate_deg_s: {{uniform: {{min: 2.0, max: 10.0}}}}\n",
-        base.display()
+    let study = capture_study(
+        dir.path(),
+        "stop_study",
+        0.05,
+        "    duration: [0.02, 0.05]\n    target.spin_rate_deg_s: {uniform: {min: 2.0, max: 10.0}}\n",
     );
-    let path = dir.path().join("stop.yaml");
-    std::fs::write(&path, text).unwrap();
-    let study = Study::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
-    let generated =
-        |d: &_| spacearm::backend::dynamics(d, spacearm::backend::Backend::Generated).map_err(|e| e.to_string());
-    let runner = ScenarioRunner::new(&study, Box::new(generated)).unwrap_or_else(|e| panic!("{e}"));
-    let columns = Columns {
-        parameters: study.columns(),
-        metrics: runner.metric_names(),
-    };
+    let (runner, columns) = generated_runner(&study);
     // Every write fails ("a full disk"), after the row is seen.
     let seen = Mutex::new(Vec::new());
     let finished = |row: &Row, _: Option<&_>| {
@@ -226,4 +251,88 @@ fn an_error_writing_a_row_stops_the_study_after_the_runs_under_way() {
     let mut seen = seen.into_inner().unwrap();
     seen.sort();
     assert_eq!(seen, [0, 1, 2, 3]);
+}
+
+/// The initial shoulder angle (rad) that marks the runs whose lane
+/// [`stage_losing_definiteness`] reports not positive definite.
+const MARKED_SHOULDER: f64 = 0.05;
+
+/// The generated 4-lane stage, except that a lane at the marked initial
+/// shoulder angle gets a negative pivot: a lane whose M is not positive
+/// definite, beside lanes whose M is.
+fn stage_losing_definiteness(
+    q: &[spacearm_generated::lanes::Lanes<4>],
+    eta: &[spacearm_generated::lanes::Lanes<4>],
+    out: &mut spacearm_generated::lanes::LaneStage<4>,
+) {
+    let f = spacearm_generated::find_lanes::<4>("two_arm_6dof").expect("lane functions");
+    (f.stage)(q, eta, out);
+    let nv = out.c.len();
+    for (lane, shoulder) in q[0].to_array().into_iter().enumerate() {
+        if shoulder == MARKED_SHOULDER {
+            out.factors[nv * nv - 1].set_lane(lane, -1.0);
+        }
+    }
+}
+
+#[test]
+fn a_lane_whose_mass_matrix_is_not_positive_definite_fails_its_own_run_only() {
+    use spacearm::runtime::study::table::Row;
+    use spacearm::runtime::study::{LaneDynamics, LaneKernels, Lockstep, execute_in_lanes};
+    use std::sync::Mutex;
+
+    let dir = tempfile::tempdir().unwrap();
+    // About a third of the runs (a random choice, the same draws for both
+    // calls) start at the marked shoulder angle, exact at the first stage.
+    let parameters = format!(
+        "    initial.q.left[0]: [0.0, 0.0, {MARKED_SHOULDER}]\n    target.spin_rate_deg_s: {{uniform: {{min: 2.0, max: 10.0}}}}\n"
+    );
+    let study = capture_study(dir.path(), "definite_study", 0.02, &parameters);
+    let (runner, columns) = generated_runner(&study);
+    let todo: Vec<usize> = (0..9).collect();
+    let rows = |dynamics: LaneDynamics| {
+        let rows = Mutex::new(Vec::new());
+        let finished = |row: &Row, _: Option<&_>| {
+            rows.lock().unwrap().push(row.clone());
+            Ok(())
+        };
+        let workers = Lockstep { threads: 1, dynamics };
+        execute_in_lanes(&study, 3, &runner, &columns, &todo, workers, &finished).unwrap_or_else(|e| panic!("{e}"));
+        let mut rows = rows.into_inner().unwrap();
+        rows.sort_by_key(|r| r.run);
+        rows
+    };
+    let healthy = rows(four_lanes());
+    let failing = rows(LaneDynamics::Four(LaneKernels {
+        stage: stage_losing_definiteness,
+        solve: spacearm_generated::find_lanes::<4>("two_arm_6dof")
+            .expect("lane functions")
+            .solve_mass_matrix,
+    }));
+    assert_eq!(failing.len(), todo.len());
+    let marked = |r: &Row| r.parameters[0] == MARKED_SHOULDER;
+    assert!(healthy.iter().any(marked) && !healthy.iter().all(marked));
+    for (h, f) in healthy.iter().zip(&failing) {
+        assert!(
+            !h.reason.contains("definiteness"),
+            "run {} without the negative pivot: {h:?}",
+            h.run
+        );
+        if marked(h) {
+            assert!(
+                !f.success
+                    && f.reason
+                        .contains("t = 0 s: the state diverged: the mass matrix lost positive definiteness"),
+                "run {}, in a lane with a negative pivot: {f:?}",
+                f.run
+            );
+        } else {
+            assert_eq!(
+                format!("{f:?}"),
+                format!("{h:?}"),
+                "run {}, beside a lane with a negative pivot",
+                f.run
+            );
+        }
+    }
 }
