@@ -2,6 +2,7 @@
 
 import json
 import os
+import signal
 import subprocess
 from pathlib import Path
 
@@ -45,3 +46,13 @@ def cli_json(*args):
 def in_repo(monkeypatch):
     """Every test runs in the repository, like the CLI calls it compares with."""
     monkeypatch.chdir(REPO)
+
+
+@pytest.fixture
+def ctrl_c():
+    """Python's own Ctrl-C handler for the test: a process started in the
+    background by a non-interactive shell (`cmd &`, nohup) inherits SIGINT
+    ignored, and then `_thread.interrupt_main` does nothing."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)

@@ -60,7 +60,7 @@ def test_shards_and_resume(tmp_path):
     np.testing.assert_array_equal(again["momentum_error"], shard["momentum_error"])
 
 
-def test_ctrl_c_stops_a_study(tmp_path):
+def test_ctrl_c_stops_a_study(tmp_path, ctrl_c):
     timer = threading.Timer(1.0, _thread.interrupt_main)
     timer.start()
     try:

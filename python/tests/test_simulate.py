@@ -59,7 +59,7 @@ def long_scenario(tmp_path):
     return path
 
 
-def test_ctrl_c_stops_a_simulation(tmp_path):
+def test_ctrl_c_stops_a_simulation(tmp_path, ctrl_c):
     path = long_scenario(tmp_path)
     timer = threading.Timer(0.5, _thread.interrupt_main)
     timer.start()
