@@ -303,11 +303,12 @@ fn a_lane_whose_mass_matrix_is_not_positive_definite_fails_its_own_run_only() {
         rows
     };
     let healthy = rows(four_lanes());
+    let LaneDynamics::Four(kernels) = four_lanes() else {
+        unreachable!("four lanes")
+    };
     let failing = rows(LaneDynamics::Four(LaneKernels {
         stage: stage_losing_definiteness,
-        solve: spacearm_generated::find_lanes::<4>("two_arm_6dof")
-            .expect("lane functions")
-            .solve_mass_matrix,
+        ..kernels
     }));
     assert_eq!(failing.len(), todo.len());
     let marked = |r: &Row| r.parameters[0] == MARKED_SHOULDER;
