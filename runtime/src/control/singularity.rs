@@ -124,6 +124,10 @@ impl SingularityMonitor {
         if scale == 0.0 {
             return 0.0;
         }
+        if !scale.is_finite() {
+            // A A^T overflows.
+            return f64::NAN;
+        }
         tridiagonalize(k, &mut self.gram, &mut self.diag, &mut self.off2, &mut self.scratch);
         // Rounding in G and T: back off the warm start by far more than it.
         let warm = (start * start / scale) * (1.0 - 1e-6);
@@ -133,33 +137,31 @@ impl SingularityMonitor {
         (lambda.max(0.0) * scale).sqrt()
     }
 
-    /// G = A A^T / trace(A A^T) into `gram`; returns the trace.
+    /// The lower triangle of G = A A^T / trace(A A^T) into `gram`
+    /// (column-major); returns the trace.
     fn form_gram(&mut self, a: &[f64]) -> f64 {
         let (k, n) = (self.rows, self.cols);
-        for i in 0..k {
-            let ri = &a[i * n..(i + 1) * n];
-            for j in 0..=i {
-                self.gram[j * k + i] = dot(ri, &a[j * n..(j + 1) * n]);
+        for j in 0..k {
+            let rj = &a[j * n..(j + 1) * n];
+            for i in j..k {
+                self.gram[j * k + i] = dot(&a[i * n..(i + 1) * n], rj);
             }
         }
         let trace: f64 = (0..k).map(|i| self.gram[i * k + i]).sum();
-        if trace == 0.0 {
-            return 0.0;
+        if trace == 0.0 || !trace.is_finite() {
+            return trace;
         }
         for j in 0..k {
-            for i in j..k {
-                let g = self.gram[j * k + i] / trace;
-                self.gram[j * k + i] = g;
-                self.gram[i * k + j] = g;
-            }
+            self.gram[j * k + j..(j + 1) * k].iter_mut().for_each(|g| *g /= trace);
         }
         trace
     }
 }
 
-/// Householder reduction of the symmetric `k x k` column-major `g` (both
-/// triangles) to tridiagonal form: its diagonal into `diag`, the squares
-/// of its sub-diagonal into `off2[0..k-1]`. `g` is overwritten; `scratch`
+/// Householder reduction of the symmetric `k x k` matrix whose lower
+/// triangle `g` holds (column-major) to tridiagonal form: its diagonal into
+/// `diag`, the squares of its sub-diagonal into `off2[0..k-1]`. The lower
+/// triangle of `g` is overwritten, the upper one never read; `scratch`
 /// holds 2k values.
 fn tridiagonalize(k: usize, g: &mut [f64], diag: &mut [f64], off2: &mut [f64], scratch: &mut [f64]) {
     let (v, w) = scratch.split_at_mut(k);
@@ -182,20 +184,26 @@ fn tridiagonalize(k: usize, g: &mut [f64], diag: &mut [f64], off2: &mut [f64], s
             continue;
         }
         let tau = 2.0 / vv;
-        // p = tau S v, S = g[j+1.., j+1..]; w = p - (tau/2)(v.p) v.
+        // Column c of S = g[j+1.., j+1..], from its diagonal down.
+        let column = |c: usize| (j + 1 + c) * k + j + 1 + c..(j + 2 + c) * k;
+        // p = S v from the lower triangle, then w = tau p - (tau^2/2)(v.p) v.
         let w = &mut w[..m];
-        for (c, wc) in w.iter_mut().enumerate() {
-            let col = &g[(j + 1 + c) * k + j + 1..(j + 2 + c) * k];
-            *wc = tau * dot(col, v);
+        w.fill(0.0);
+        for c in 0..m {
+            let col = &g[column(c)];
+            w[c] += dot(col, &v[c..]);
+            let vc = v[c];
+            w[c + 1..].iter_mut().zip(&col[1..]).for_each(|(wr, s)| *wr += s * vc);
         }
+        w.iter_mut().for_each(|wi| *wi *= tau);
         let kk = 0.5 * tau * dot(v, w);
         w.iter_mut().zip(v.iter()).for_each(|(wi, vi)| *wi -= kk * vi);
-        // S -= v w^T + w v^T.
+        // S -= v w^T + w v^T (lower triangle).
         for c in 0..m {
             let (vc, wc) = (v[c], w[c]);
-            let col = &mut g[(j + 1 + c) * k + j + 1..(j + 2 + c) * k];
-            for r in 0..m {
-                col[r] -= v[r] * wc + w[r] * vc;
+            let col = &mut g[column(c)];
+            for ((s, vr), wr) in col.iter_mut().zip(&v[c..]).zip(&w[c..]) {
+                *s -= vr * wc + wr * vc;
             }
         }
     }
