@@ -192,6 +192,8 @@ struct Workspace {
     jt_fh: Vec<f64>,
     /// Desired inertial tip accelerations a_d.
     accel: Vec<Vector6<f64>>,
+    /// The tips' deviations from their references.
+    deviations: Vec<TipDeviation>,
     /// A square Jh*'s copy that its elimination overwrites (empty if Jh*
     /// is not square).
     elimination: Vec<f64>,
@@ -268,6 +270,7 @@ impl ImpedanceController {
             fh_b: vec![Vector6::zeros(); model.arms.len()],
             jt_fh: vec![0.0; model.nv()],
             accel: vec![Vector6::zeros(); model.arms.len()],
+            deviations: Vec::with_capacity(model.arms.len()),
             elimination: if k == n { vec![0.0; k * k] } else { Vec::new() },
             y: vec![0.0; k * k],
         };
@@ -316,8 +319,10 @@ impl ImpedanceController {
         let s = input.snapshot;
         let rt = s.rotation.transpose();
         let w0 = s.w0();
+        self.ws.deviations.clear();
         for a in 0..self.rows.len() {
             let dev = TipDeviation::new(&input.references[a], &s.tips[a]);
+            self.ws.deviations.push(dev);
             let acc = self.desired_acceleration(a, &dev, &input.references[a], &input.tip_wrenches[a]);
             self.ws.accel[a] = acc;
             self.ws.fh_b[a] = s.to_base(&input.tip_wrenches[a]);
@@ -493,6 +498,10 @@ impl JointController for ImpedanceController {
             Sigma::Exact(sigma) => Some(sigma),
             Sigma::Above(bound) => Some(bound),
         }
+    }
+
+    fn deviations(&self) -> Option<&[TipDeviation]> {
+        Some(&self.ws.deviations)
     }
 
     /// Replaces arm `arm`'s gains; the task (full or translation only) must

@@ -124,6 +124,13 @@ pub trait JointController: Send {
         self.min_singular_value()
     }
 
+    /// Each tip's [`TipDeviation`] from its reference at the last
+    /// evaluation (`TipDeviation::new(&input.references[a], &input.snapshot.tips[a])`),
+    /// if the controller computed them (a logger then need not).
+    fn deviations(&self) -> Option<&[TipDeviation]> {
+        None
+    }
+
     /// Replaces the impedance of arm `arm` (a supervisor retuning the
     /// controller, e.g. after a grasp). Controllers without an impedance
     /// refuse.

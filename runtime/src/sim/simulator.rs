@@ -650,8 +650,14 @@ impl Simulation {
     fn record(&mut self, sink: &mut dyn Sink) {
         let plant = &self.plant;
         let s = &plant.snapshot;
-        for ((d, tip), r) in self.deviations.iter_mut().zip(&s.tips).zip(&plant.references) {
-            *d = TipDeviation::new(r, tip);
+        let evaluated = plant.controller.as_ref().filter(|_| plant.control_now);
+        match evaluated.and_then(|c| c.deviations()) {
+            Some(deviations) => self.deviations.copy_from_slice(deviations),
+            None => {
+                for ((d, tip), r) in self.deviations.iter_mut().zip(&s.tips).zip(&plant.references) {
+                    *d = TipDeviation::new(r, tip);
+                }
+            }
         }
         let momentum = inertial_momentum(&base_momentum(&s.m, s.eta.as_slice()), &s.r0, &s.attitude);
         sink.record(&Sample {
