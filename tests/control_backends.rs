@@ -1,17 +1,21 @@
 //! The control step on both backends: the fused generated stage equals the
 //! separate functions and the generic model; the impedance torques agree on
 //! random states of every robot; the singularity policy acts at the right
-//! sigma_min(Jh*) when an arm is stretched into a singularity.
+//! sigma_min(Jh*) when an arm is stretched into a singularity; a logged
+//! sample's tip deviations are those of its own instant, whether the
+//! controller ran at it or held its torques.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use spacearm::generated::{GeneratedDynamics, ROBOTS};
 use spacearm::runtime::control::{
     ArmImpedance, ControlError, ControlInput, ImpedanceConfig, ImpedanceController, JointController, SingularityAction,
-    SingularityPolicy, Task, TipReference,
+    SingularityPolicy, Task, TipDeviation, TipReference,
 };
 use spacearm::runtime::nalgebra::{DMatrix, UnitQuaternion, Vector3};
-use spacearm::runtime::snapshot::Snapshot;
+use spacearm::runtime::scenario::{Rate, Scenario};
+use spacearm::runtime::sim::{Sample, Sink};
+use spacearm::runtime::snapshot::{Snapshot, TipMotion};
 use spacearm::runtime::{Dynamics, GenericDynamics, Model, RobotDescription};
 
 fn backends(robot: &spacearm::generated::GeneratedRobot) -> (Model, GeneratedDynamics, GenericDynamics) {
@@ -314,4 +318,53 @@ fn the_singularity_policy_acts_at_the_threshold_on_a_stretched_arm() {
         );
         assert!((ctl.min_singular_value().unwrap() - sigmas[crossing]).abs() < 1e-9 * sigmas[crossing]);
     }
+}
+
+/// The deviations and tips of every logged sample.
+#[derive(Default)]
+struct Deviations(Vec<(Vec<TipDeviation>, Vec<TipMotion>)>);
+
+impl Sink for Deviations {
+    fn record(&mut self, s: &Sample<'_>) {
+        self.0.push((s.deviations.to_vec(), s.snapshot.tips.clone()));
+    }
+}
+
+/// The capture (its references follow the target at each control instant)
+/// with the controller at a quarter of the step rate and every step logged:
+/// each logged deviation must be TipDeviation::new of that instant's
+/// reference and tip, bit for bit, both where the controller ran (the
+/// simulator reuses the controller's) and where it held (computed afresh).
+#[test]
+fn logged_tip_deviations_are_those_of_their_instant_with_and_without_a_control_evaluation() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/capture.yaml");
+    let mut scenario = Scenario::from_file(path).unwrap_or_else(|e| panic!("{e}"));
+    let every = 4;
+    let controller = scenario.controller.as_mut().expect("the capture has a controller");
+    controller.rate = Rate::Sampled {
+        hz: 1.0 / (every as f64 * scenario.step),
+        every,
+    };
+    scenario.decimation = 1;
+    let arms = scenario.robot.arms.len();
+    let mut sim = scenario
+        .simulation(Box::new(GeneratedDynamics::new(&scenario.robot).unwrap()))
+        .unwrap();
+    let mut changed = 0;
+    let mut previous: Vec<TipReference> = sim.references().to_vec();
+    for k in 0..1200 {
+        let mut sink = Deviations::default();
+        sim.step(&mut sink).unwrap();
+        let [(deviations, tips)] = &sink.0[..] else {
+            panic!("step {k}: one sample per step, got {}", sink.0.len());
+        };
+        for a in 0..arms {
+            let want = TipDeviation::new(&sim.references()[a], &tips[a]);
+            assert_eq!(deviations[a], want, "step {k}, arm {a}");
+        }
+        changed += usize::from(sim.references() != &previous[..]);
+        previous = sim.references().to_vec();
+    }
+    // They follow the target at each control instant until the grasp (~0.7 s).
+    assert!(changed > 100, "the references moved at only {changed} steps");
 }
