@@ -140,13 +140,22 @@ impl Snapshot {
     /// The last part of [`Snapshot::update`], once the stage is in: whether
     /// M was positive definite, and the tips' motion.
     pub fn finish_update(&mut self, model: &Model, positive_definite: bool) {
-        self.positive_definite = positive_definite;
         for (a, arm) in model.arms.iter().enumerate() {
-            let twist = self.jacobians[a].twist(self.eta.as_slice(), arm.joints.clone());
-            let pose = &self.tip_poses[a];
+            self.tips[a].twist_base = self.jacobians[a].twist(self.eta.as_slice(), arm.joints.clone());
+        }
+        self.finish_update_from_twists(positive_definite);
+    }
+
+    /// [`Snapshot::finish_update`] with each tip's J eta already in its
+    /// `twist_base` (a caller that computed them itself, e.g. on lanes;
+    /// the Jacobians are not read).
+    pub fn finish_update_from_twists(&mut self, positive_definite: bool) {
+        self.positive_definite = positive_definite;
+        for (tip, pose) in self.tips.iter_mut().zip(&self.tip_poses) {
+            let twist = tip.twist_base;
             let p = Vector3::from(pose.origin);
             let rb = Matrix3::from_fn(|i, j| pose.rotation[i][j]);
-            self.tips[a] = TipMotion {
+            *tip = TipMotion {
                 position: self.r0 + self.rotation * p,
                 rotation: self.rotation * rb,
                 velocity: self.rotation * twist.fixed_rows::<3>(0),

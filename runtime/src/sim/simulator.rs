@@ -151,8 +151,9 @@ struct Plant {
 
 impl Plant {
     /// The generalised force [Fb + F_env; tau + tau_env] + J^T Fh_b - C into
-    /// `force` (eta' = M^-1 force is [`Self::solve`]'s).
-    fn generalized_force(&mut self, t: f64) -> Result<(), SimError> {
+    /// `force` (eta' = M^-1 force is [`Self::solve`]'s); without J^T Fh_b
+    /// unless `tip_loads` (a caller in lockstep adds it on lanes).
+    fn generalized_force(&mut self, t: f64, tip_loads: bool) -> Result<(), SimError> {
         let s = &self.snapshot;
         for i in 0..6 {
             self.force[i] = self.base_actuator[i] + self.loads.base[i] - s.c[i];
@@ -160,8 +161,10 @@ impl Plant {
         for (j, f) in self.force[6..].iter_mut().enumerate() {
             *f = self.tau[j] + self.loads.joints[j] - s.c[6 + j];
         }
-        for (a, arm) in self.dynamics.model().arms.iter().enumerate() {
-            s.jacobians[a].add_transpose_mul(&s.to_base(&self.loads.tips[a]), arm.joints.clone(), &mut self.force);
+        if tip_loads {
+            for (a, arm) in self.dynamics.model().arms.iter().enumerate() {
+                s.jacobians[a].add_transpose_mul(&s.to_base(&self.loads.tips[a]), arm.joints.clone(), &mut self.force);
+            }
         }
         if !s.positive_definite {
             return Err(SimError::MassMatrix { t });
@@ -254,8 +257,9 @@ impl Plant {
     }
 
     /// The part of f(t, y) after the dynamics stage up to the solve: loads,
-    /// environment (its rates into `dy`), controller and the generalised force.
-    fn end_rate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SimError> {
+    /// environment (its rates into `dy`), controller and the generalised
+    /// force (J^T Fh_b included if `tip_loads`).
+    fn end_rate(&mut self, t: f64, y: &[f64], dy: &mut [f64], tip_loads: bool) -> Result<(), SimError> {
         let layout = self.layout;
         let state = StateView::new(layout, y);
         self.loads.clear();
@@ -269,7 +273,7 @@ impl Plant {
         if self.control_now {
             self.control(at, state.q(), state.extra())?;
         }
-        self.generalized_force(t)
+        self.generalized_force(t, tip_loads)
     }
 
     /// The robot's rates into `dy`, once `force` holds eta'.
@@ -322,8 +326,9 @@ pub struct Simulation {
     sharing: usize,
     /// The caller writes the current dynamics stage ([`Simulation::stage_out`]).
     external_stage: bool,
-    /// Whether M is positive definite, from a caller that left the factors out.
-    external_definite: Option<bool>,
+    /// A stage written in lockstep ([`Simulation::set_lane_stage`]): whether
+    /// M is positive definite (the caller left the factors out).
+    lane_stage: Option<bool>,
 }
 
 impl Simulation {
@@ -404,7 +409,7 @@ impl Simulation {
             started: None,
             sharing: 1,
             external_stage: false,
-            external_definite: None,
+            lane_stage: None,
         })
     }
 
@@ -557,10 +562,11 @@ impl Simulation {
 
     /// Where a caller that evaluates the dynamics stage itself writes it
     /// (it must be the backend's `stage` at [`stage_point`](Self::stage_point)),
-    /// before [`end_stage`](Self::end_stage) (or its parts). M may be left out where
-    /// [`reads_mass_matrix`](Self::reads_mass_matrix) is false, and of the
-    /// factors only the entries of the tree's sparsity are read, none if the
-    /// caller solves itself and [`set_positive_definite`](Self::set_positive_definite).
+    /// before [`end_stage`](Self::end_stage) (or its parts). Of the factors
+    /// only the entries of the tree's sparsity are read. A caller in
+    /// lockstep that declares the stage with [`set_lane_stage`](Self::set_lane_stage)
+    /// leaves the factors out, and M and the Jacobians too where
+    /// [`reads_matrices`](Self::reads_matrices) is false.
     pub fn stage_out(&mut self) -> StageOut<'_> {
         self.external_stage = true;
         self.plant.snapshot.stage_out()
@@ -579,16 +585,20 @@ impl Simulation {
     /// solves M eta' = f itself: the plant's part of f up to the
     /// generalised force f ([`stage_force`](Self::stage_force)).
     pub fn end_stage_force(&mut self) -> Result<(), SimError> {
+        let lane_stage = self.lane_stage.take();
         if std::mem::take(&mut self.external_stage) {
-            let definite = self
-                .external_definite
-                .take()
-                .unwrap_or_else(|| self.plant.snapshot.factors.is_positive_definite());
-            self.plant.snapshot.finish_update(self.plant.dynamics.model(), definite);
+            let snapshot = &mut self.plant.snapshot;
+            match lane_stage {
+                Some(definite) => snapshot.finish_update_from_twists(definite),
+                None => {
+                    let definite = snapshot.factors.is_positive_definite();
+                    snapshot.finish_update(self.plant.dynamics.model(), definite);
+                }
+            }
         }
         let (t, i) = (self.stage_time(), self.stage);
         let (point, rate) = self.rk4.stage(i, &self.y);
-        self.plant.end_rate(t, point, rate)
+        self.plant.end_rate(t, point, rate, lane_stage.is_none())
     }
 
     /// The generalised force f of the stage after
@@ -599,10 +609,26 @@ impl Simulation {
         &mut self.plant.force
     }
 
-    /// Tells a stage written through [`stage_out`](Self::stage_out) whose
-    /// factors are left out (the caller solves) whether M was positive definite.
-    pub fn set_positive_definite(&mut self, definite: bool) {
-        self.external_definite = Some(definite);
+    /// Declares the stage written through [`stage_out`](Self::stage_out) a
+    /// stage in lockstep: M was positive definite or not (its factors are
+    /// left out), `twists` holds each tip's J eta (the Jacobians are not
+    /// read for it), and the caller adds J^T w of the tip loads
+    /// ([`stage_tip_wrenches`](Self::stage_tip_wrenches)) to the
+    /// generalised force and solves.
+    pub fn set_lane_stage(&mut self, definite: bool, twists: &[[f64; 6]]) {
+        for (tip, twist) in self.plant.snapshot.tips.iter_mut().zip(twists) {
+            tip.twist_base = (*twist).into();
+        }
+        self.lane_stage = Some(definite);
+    }
+
+    /// Each tip's load w = [f; n] of the stage after
+    /// [`end_stage_force`](Self::end_stage_force), base-frame components:
+    /// the generalised force J^T w that a stage in lockstep
+    /// ([`set_lane_stage`](Self::set_lane_stage)) adds itself.
+    pub fn stage_tip_wrenches(&self) -> impl Iterator<Item = [f64; 6]> + '_ {
+        let s = &self.plant.snapshot;
+        self.plant.loads.tips.iter().map(|w| s.to_base(w).into())
     }
 
     /// The last part of [`end_stage`](Self::end_stage), eta' in
@@ -634,9 +660,10 @@ impl Simulation {
         }
     }
 
-    /// Whether the stage being evaluated reads M itself (not only its
-    /// factors): a controller evaluation or a recorded stage.
-    pub fn reads_mass_matrix(&self) -> bool {
+    /// Whether the stage being evaluated reads M and the Jacobians
+    /// themselves (beyond M's factors, J eta and J^T w): a controller
+    /// evaluation or a recorded stage.
+    pub fn reads_matrices(&self) -> bool {
         (self.plant.control_now && self.plant.controller.is_some()) || self.records()
     }
 

@@ -1,11 +1,14 @@
 //! The runs of a study in lockstep on SIMD lanes: each worker thread
 //! advances N runs at once, and at every RK4 stage one lane `stage` call
 //! (the generated dynamics over [`Lanes<N>`]) evaluates the dynamics of all
-//! N. Everything else of a run (environment, controller, jets, sensors,
-//! loads, the solve, the RK4 arithmetic, events, the watchdog) runs per
-//! lane in scalar code, the code of a run alone ([`Simulation::begin_stage`],
+//! N, and the maps of its Jacobians run on lanes too: the tips' twists
+//! J eta, the generalised force J^T w of the tip loads and the solve.
+//! Everything else of a run (environment, controller, jets, sensors,
+//! loads, the RK4 arithmetic, events, the watchdog) runs per lane in scalar
+//! code, the code of a run alone ([`Simulation::begin_stage`],
 //! [`Simulation::end_stage`]). As lane i of the lane stage is bit for bit
-//! the scalar stage on lane i, every row is bit-identical to the scalar
+//! the scalar stage on lane i, and the maps are the scalar ones
+//! ([`tip_map`]) over lanes, every row is bit-identical to the scalar
 //! path's.
 //!
 //! A run's wall time, for its watchdog, is its thread's over N
@@ -28,7 +31,7 @@ use super::execute::OnFinished;
 use super::outcome::{RunCapture, RunOutcome, checked, panic_failure, run_guarded};
 use super::spec::Study;
 use super::table::{Columns, Row};
-use crate::dynamics::StageOut;
+use crate::dynamics::{StageOut, tip_map};
 use crate::model::Model;
 use crate::sim::{Progress, SimError, Simulation};
 
@@ -207,6 +210,13 @@ where
     out: Option<LaneStage<N>>,
     /// The gathered generalised forces, solved in place.
     force: Vec<Lanes<N>>,
+    /// The gathered tip loads (base-frame components), 6 per arm.
+    wrenches: Vec<Lanes<N>>,
+    /// The joints of each arm.
+    joints: Vec<std::ops::Range<usize>>,
+    /// Each arm's tip twist J eta (6 per arm), and those of one lane.
+    twists: Vec<Lanes<N>>,
+    lane_twists: Vec<[f64; 6]>,
     /// The first error of `finished`; the worker then takes no new run.
     error: Option<StudyError>,
 }
@@ -224,6 +234,10 @@ where
             eta: Vec::new(),
             out: None,
             force: Vec::new(),
+            wrenches: Vec::new(),
+            joints: Vec::new(),
+            twists: Vec::new(),
+            lane_twists: Vec::new(),
             error: None,
         }
     }
@@ -312,15 +326,29 @@ where
         }
     }
 
-    /// eta' = M^-1 f of every lane with a run, in one lane solve with the
-    /// lane stage's factors.
+    /// eta' = M^-1 (f + J^T w) of every lane with a run: the tip loads' J^T w
+    /// on lanes, then one lane solve with the lane stage's factors.
     fn solve(&mut self) {
         for (i, lane) in self.lanes.iter_mut().enumerate() {
             if let Some(lane) = lane {
-                write_lane(&mut self.force, i, lane.run.simulation_mut().stage_force());
+                let sim = lane.run.simulation_mut();
+                for (lanes, w) in self.wrenches.chunks_exact_mut(6).zip(sim.stage_tip_wrenches()) {
+                    write_lane(lanes, i, &w);
+                }
+                write_lane(&mut self.force, i, sim.stage_force());
             }
         }
         let out = self.out.as_ref().expect("gathered");
+        let (base, rest) = self.force.split_at_mut(6);
+        for ((jac, w), joints) in out
+            .jacobians
+            .iter()
+            .zip(self.wrenches.chunks_exact(6))
+            .zip(&self.joints)
+        {
+            let w = w.try_into().expect("6 per arm");
+            tip_map::add_transpose_mul(&jac.base, &jac.joints, w, base, &mut rest[joints.clone()]);
+        }
         (self.kernels.solve)(&out.factors, &mut self.force);
         for (i, lane) in self.lanes.iter_mut().enumerate() {
             if let Some(lane) = lane {
@@ -345,6 +373,10 @@ where
             self.eta = vec![Lanes::splat(0.0); model.dof() + 6];
             self.out = Some(LaneStage::for_model(model));
             self.force = vec![Lanes::splat(0.0); model.nv()];
+            self.wrenches = vec![Lanes::splat(0.0); 6 * model.arms.len()];
+            self.joints = model.arms.iter().map(|a| a.joints.clone()).collect();
+            self.twists = vec![Lanes::splat(0.0); 6 * model.arms.len()];
+            self.lane_twists = vec![[0.0; 6]; model.arms.len()];
         }
         for (i, sim) in sims.iter().enumerate() {
             let (q, eta) = sim.stage_point();
@@ -361,17 +393,25 @@ where
 {
     /// Writes each lane of the lane stage into its run's snapshot, one pass
     /// over the outputs for all lanes: what the run reads at its stage (M
-    /// only where [`Simulation::reads_mass_matrix`]; not the factors, which
-    /// only the lane solve reads, but whether M is positive definite).
+    /// and the Jacobians only where [`Simulation::reads_matrices`]; not the
+    /// factors, which only the lane solve reads, but whether M is positive
+    /// definite; the tips' twists J eta, evaluated on lanes).
     fn scatter(&mut self) {
         let lanes = self.out.as_ref().expect("gathered");
         let definite = lanes.positive_definite();
-        let mut reads_m = [false; N];
+        for ((twist, jac), joints) in self.twists.chunks_exact_mut(6).zip(&lanes.jacobians).zip(&self.joints) {
+            let qd = &self.eta[6 + joints.start..6 + joints.end];
+            twist.copy_from_slice(&tip_map::twist(&jac.base, &jac.joints, &self.eta[..6], qd));
+        }
+        let mut reads = [false; N];
         for (i, lane) in self.lanes.iter_mut().enumerate() {
             if let Some(lane) = lane {
                 let sim = lane.run.simulation_mut();
-                reads_m[i] = sim.reads_mass_matrix();
-                sim.set_positive_definite(definite[i]);
+                reads[i] = sim.reads_matrices();
+                for (one, twist) in self.lane_twists.iter_mut().zip(self.twists.chunks_exact(6)) {
+                    read_lane(twist, i, one);
+                }
+                sim.set_lane_stage(definite[i], &self.lane_twists);
             }
         }
         let mut runs = self.lanes.iter_mut();
@@ -380,18 +420,12 @@ where
                 .and_then(Option::as_mut)
                 .map(|l| l.run.simulation_mut().stage_out())
         });
-        let mut m = field(&mut outs, |o| o.m.as_mut_slice());
-        for (d, reads) in m.iter_mut().zip(reads_m) {
-            if !reads {
-                *d = None;
-            }
-        }
-        copy_lanes(&lanes.m, m);
+        copy_lanes(&lanes.m, masked(field(&mut outs, |o| o.m.as_mut_slice()), reads));
         copy_lanes(&lanes.c, field(&mut outs, |o| o.c.as_mut_slice()));
         for (a, l) in lanes.jacobians.iter().enumerate() {
-            let base = field(&mut outs, |o| o.jacobians[a].base.as_mut_slice());
+            let base = masked(field(&mut outs, |o| o.jacobians[a].base.as_mut_slice()), reads);
             copy_lanes(&l.base, base);
-            let joints = field(&mut outs, |o| o.jacobians[a].joints.as_mut_slice());
+            let joints = masked(field(&mut outs, |o| o.jacobians[a].joints.as_mut_slice()), reads);
             copy_lanes(&l.joints, joints);
         }
         for (a, l) in lanes.tip_poses.iter().enumerate() {
@@ -436,6 +470,16 @@ fn field<'o, const N: usize>(
     buffer: impl Fn(&'o mut StageOut<'_>) -> &'o mut [f64],
 ) -> [Option<&'o mut [f64]>; N] {
     outs.each_mut().map(|o| o.as_mut().map(&buffer))
+}
+
+/// The destinations of the lanes whose run reads them (`keep`).
+fn masked<const N: usize>(mut dst: [Option<&mut [f64]>; N], keep: [bool; N]) -> [Option<&mut [f64]>; N] {
+    for (d, keep) in dst.iter_mut().zip(keep) {
+        if !keep {
+            *d = None;
+        }
+    }
+    dst
 }
 
 /// `dst[i][k]` = lane `i` of `src[k]` for every lane with a destination.

@@ -15,6 +15,7 @@ pub mod mass_matrix_derivative;
 pub mod momentum;
 pub mod rnea;
 pub mod spatial_ops;
+pub mod tip_map;
 pub mod tree_factorization;
 
 pub use forward::{ForwardDynamics, base_pose_rate};
@@ -41,37 +42,30 @@ pub struct TipJacobian {
 impl TipJacobian {
     /// J eta = Jb [v0; w0] + Jm qdot_arm: the tip's twist [v_h; w_h],
     /// base-frame components, for `eta` = [v0; w0; qdot] and the arm's
-    /// `joints` (indices into qdot).
+    /// `joints` (indices into qdot); [`tip_map::twist`].
     pub fn twist(&self, eta: &[f64], joints: Range<usize>) -> Vector6<f64> {
-        let mut twist = self.base * Vector6::from_column_slice(&eta[..6]);
-        for (col, qd) in self
-            .joints
-            .as_slice()
-            .chunks_exact(6)
-            .zip(&eta[6 + joints.start..6 + joints.end])
-        {
-            for (t, j) in twist.iter_mut().zip(col) {
-                *t += j * qd;
-            }
-        }
-        twist
+        let qd = &eta[6 + joints.start..6 + joints.end];
+        Vector6::from(tip_map::twist(
+            self.base.as_slice(),
+            self.joints.as_slice(),
+            &eta[..6],
+            qd,
+        ))
     }
 
     /// `force += J^T w`: the generalised force [on the base; on the arm's
-    /// `joints`] of a wrench `w` = [f; n] at the tip (base-frame components).
+    /// `joints`] of a wrench `w` = [f; n] at the tip (base-frame
+    /// components); [`tip_map::add_transpose_mul`].
     pub fn add_transpose_mul(&self, w: &Vector6<f64>, joints: Range<usize>, force: &mut [f64]) {
-        let base = self.base.tr_mul(w);
-        for (f, g) in force[..6].iter_mut().zip(base.iter()) {
-            *f += g;
-        }
-        for (col, f) in self
-            .joints
-            .as_slice()
-            .chunks_exact(6)
-            .zip(&mut force[6 + joints.start..6 + joints.end])
-        {
-            *f += col.iter().zip(w.iter()).map(|(j, w)| j * w).sum::<f64>();
-        }
+        let (base, rest) = force.split_at_mut(6);
+        let w = [w[0], w[1], w[2], w[3], w[4], w[5]];
+        tip_map::add_transpose_mul(
+            self.base.as_slice(),
+            self.joints.as_slice(),
+            &w,
+            base,
+            &mut rest[joints],
+        );
     }
 
     /// Zeroed Jacobians for every arm of `model`.

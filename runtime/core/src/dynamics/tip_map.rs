@@ -1,0 +1,119 @@
+//! J eta and J^T w of one tip, written once over any arithmetic: `f64` for
+//! a run alone ([`TipJacobian::twist`](super::TipJacobian::twist),
+//! [`TipJacobian::add_transpose_mul`](super::TipJacobian::add_transpose_mul))
+//! and [`Lanes<N>`](crate::lanes::Lanes) for runs in lockstep. Both run the
+//! same operations in the same order (no fused multiply-add), so every lane
+//! equals the scalar result bit for bit. `jb` is Jb (6 x 6) and `jm` Jm
+//! (6 x n_arm), both column-major.
+
+use std::ops::{Add, Mul};
+
+/// What the maps need of a number: `f64` and `Lanes<N>`.
+pub trait Arithmetic: Copy + Add<Output = Self> + Mul<Output = Self> {}
+
+impl<T: Copy + Add<Output = T> + Mul<Output = T>> Arithmetic for T {}
+
+/// [v_h; w_h] = Jb eta_b + Jm qd (`eta_base` = [v0; w0], `qd` the arm's
+/// joint rates), each row summed from the first column on.
+#[inline]
+pub fn twist<T: Arithmetic>(jb: &[T], jm: &[T], eta_base: &[T], qd: &[T]) -> [T; 6] {
+    std::array::from_fn(|i| {
+        let mut t = jb[i] * eta_base[0];
+        for c in 1..6 {
+            t = t + jb[i + 6 * c] * eta_base[c];
+        }
+        for (j, &q) in qd.iter().enumerate() {
+            t = t + jm[i + 6 * j] * q;
+        }
+        t
+    })
+}
+
+/// `force_base += Jb^T w`, `force_joints += Jm^T w`: the generalised force
+/// of a wrench `w` = [f; n] at the tip (base-frame components) on the base
+/// and on the arm's joints.
+#[inline]
+pub fn add_transpose_mul<T: Arithmetic>(jb: &[T], jm: &[T], w: &[T; 6], force_base: &mut [T], force_joints: &mut [T]) {
+    for (f, col) in force_base.iter_mut().zip(jb.chunks_exact(6)) {
+        *f = *f + column_dot(col, w);
+    }
+    for (f, col) in force_joints.iter_mut().zip(jm.chunks_exact(6)) {
+        *f = *f + column_dot(col, w);
+    }
+}
+
+/// col . w, summed in order.
+#[inline]
+fn column_dot<T: Arithmetic>(col: &[T], w: &[T; 6]) -> T {
+    let mut s = col[0] * w[0];
+    for r in 1..6 {
+        s = s + col[r] * w[r];
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{DMatrix, Matrix6};
+
+    use super::*;
+    use crate::lanes::Lanes;
+
+    fn jacobian() -> (Matrix6<f64>, DMatrix<f64>) {
+        let jb = Matrix6::from_fn(|i, j| ((i * 7 + j * 3) % 11) as f64 * 0.37 - 1.1);
+        let jm = DMatrix::from_fn(6, 4, |i, j| ((i * 5 + j * 13) % 7) as f64 * 0.61 - 1.7);
+        (jb, jm)
+    }
+
+    #[test]
+    fn the_maps_are_j_eta_and_j_transpose_w() {
+        let (jb, jm) = jacobian();
+        let eta = [0.3, -0.2, 0.5, 0.01, -0.04, 0.02];
+        let qd = [0.7, -0.1, 0.25, 1.3];
+        let mut j = DMatrix::zeros(6, 10);
+        j.view_mut((0, 0), (6, 6)).copy_from(&jb);
+        j.view_mut((0, 6), (6, 4)).copy_from(&jm);
+        let x = nalgebra::DVector::from_iterator(10, eta.iter().chain(&qd).copied());
+        let want = &j * &x;
+        let got = twist(jb.as_slice(), jm.as_slice(), &eta, &qd);
+        assert!((0..6).all(|i| (got[i] - want[i]).abs() < 1e-14), "{got:?} vs {want}");
+        let w = [1.5, -2.0, 0.3, 0.2, 0.05, -0.4];
+        let mut force = [0.5; 10];
+        let (base, joints) = force.split_at_mut(6);
+        add_transpose_mul(jb.as_slice(), jm.as_slice(), &w, base, joints);
+        let want = j.transpose() * nalgebra::DVector::from_row_slice(&w);
+        assert!(
+            (0..10).all(|k| (force[k] - 0.5 - want[k]).abs() < 1e-14),
+            "{force:?} vs {want}"
+        );
+    }
+
+    #[test]
+    fn each_lane_equals_the_scalar_map_bit_for_bit() {
+        let (jb, jm) = jacobian();
+        let lanes = |m: &[f64]| -> Vec<Lanes<4>> {
+            m.iter()
+                .map(|&v| Lanes::from_fn(|i| v * (1.0 + 0.1 * i as f64)))
+                .collect()
+        };
+        let (ljb, ljm) = (lanes(jb.as_slice()), lanes(jm.as_slice()));
+        let (eta, qd) = (
+            lanes(&[0.3, -0.2, 0.5, 0.01, -0.04, 0.02]),
+            lanes(&[0.7, -0.1, 0.25, 1.3]),
+        );
+        let w: [Lanes<4>; 6] = std::array::from_fn(|r| Lanes::from_fn(|i| (r as f64 - 2.5) / (1.0 + i as f64)));
+        let lane_twist = twist(&ljb, &ljm, &eta, &qd);
+        let mut lane_force = [Lanes::splat(0.25); 10];
+        let (lb, lj) = lane_force.split_at_mut(6);
+        add_transpose_mul(&ljb, &ljm, &w, lb, lj);
+        for i in 0..4 {
+            let at = |v: &[Lanes<4>]| v.iter().map(|x| x.lane(i)).collect::<Vec<f64>>();
+            let scalar = twist(&at(&ljb), &at(&ljm), &at(&eta), &at(&qd));
+            assert_eq!(lane_twist.map(|x| x.lane(i).to_bits()), scalar.map(f64::to_bits));
+            let mut force = [0.25; 10];
+            let (b, j) = force.split_at_mut(6);
+            add_transpose_mul(&at(&ljb), &at(&ljm), &w.map(|x| x.lane(i)), b, j);
+            assert_eq!(lane_force.map(|x| x.lane(i).to_bits()), force.map(f64::to_bits));
+        }
+    }
+}
