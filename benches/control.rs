@@ -1,7 +1,10 @@
 //! The controller's kernels on the Jh* shape of `robots/two_arm_6dof.yaml`
 //! (12 x 12): criterion group `singularity_monitor`, the exact sigma_min
 //! along a slowly moving path of matrices (warm, as in a capture, where
-//! each evaluation starts from the last one's Weyl bound) and the bound.
+//! each evaluation starts from the last one's Weyl bound) and the bound;
+//! group `impedance_controller`, one evaluation of the joint torques
+//! (deviations, X = Hb^-1 Hbm, Jh*, its solve, tau) at a state of the
+//! capture of `scenarios/capture.yaml` on the generated backend.
 //!
 //! Run: `cargo bench --bench control`.
 
@@ -10,7 +13,10 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use spacearm::backend::{self, Backend};
 use spacearm::runtime::control::singularity::SingularityMonitor;
+use spacearm::runtime::control::{ControlInput, ImpedanceController, JointController};
+use spacearm::runtime::scenario::Scenario;
 
 /// Matrices on the path, evaluated in turn.
 const PATH: usize = 64;
@@ -45,5 +51,36 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// The controller of `scenarios/capture.yaml` at its state after 0.5 s.
+fn controller(c: &mut Criterion) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/capture.yaml");
+    let s = Scenario::from_file(path).unwrap_or_else(|e| panic!("{e}"));
+    let mut sim = s
+        .simulation(backend::dynamics(&s.robot, Backend::Generated).unwrap())
+        .unwrap();
+    for _ in 0..500 {
+        sim.step(&mut ()).unwrap();
+    }
+    let spec = s.controller.as_ref().expect("capture.yaml has a controller");
+    let mut ctl = ImpedanceController::new(sim.model(), spec.impedance.clone()).unwrap();
+    let wrenches = vec![[0.5, -0.2, 0.1, 0.02, 0.01, -0.03]; sim.model().arms.len()];
+    let input = ControlInput {
+        t: sim.time(),
+        snapshot: sim.snapshot(),
+        references: sim.references(),
+        tip_wrenches: &wrenches,
+        base_wrench: &[1.0, -0.5, 0.2, 0.1, 0.05, -0.02],
+    };
+    let mut tau = vec![0.0; sim.model().dof()];
+    let mut g = c.benchmark_group("impedance_controller");
+    g.bench_function("torques_two_arm_6dof", |b| {
+        b.iter(|| {
+            ctl.torques(black_box(&input), &mut tau).unwrap();
+            black_box(&tau);
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, controller);
 criterion_main!(benches);

@@ -5,7 +5,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use spacearm::generated::{GeneratedDynamics, ROBOTS};
 use spacearm::runtime::dynamics::kinematics::Pose;
-use spacearm::runtime::nalgebra::{DMatrix, DVector};
+use spacearm::runtime::dynamics::{StageOut, TreeFactorization};
+use spacearm::runtime::nalgebra::{DMatrix, DVector, Matrix6};
 use spacearm::runtime::{Dynamics, ForwardDynamics, GenericDynamics, Model, RobotDescription, TipJacobian};
 
 const STATES: usize = 1000;
@@ -155,6 +156,51 @@ fn generated_forward_dynamics_equals_generic() {
             assert!(fc.accelerations_in_parts(&mut generated, &q, &eta, &force, &mut parts));
             let e = rel_err(a.as_slice(), &parts);
             assert!(e < 1e-10, "{}: fused and separate eta' differ by {e:e}", robot.name);
+        }
+    }
+}
+
+/// What the impedance controller relies on (`TipJacobian::tip_position`):
+/// on both backends, through `stage` (what a simulation reads), every Jb is
+/// exactly [1, -[p]x; 0, 1] with p the tip's position in the base frame.
+#[test]
+fn every_base_jacobian_is_the_transport_to_the_tip_position_on_both_backends() {
+    for robot in ROBOTS {
+        let desc = RobotDescription::from_yaml(robot.yaml, robot.source).unwrap();
+        let model = Model::new(&desc);
+        let backends: [Box<dyn Dynamics>; 2] = [
+            Box::new(GenericDynamics::new(model.clone())),
+            Box::new(GeneratedDynamics::new(&desc).unwrap()),
+        ];
+        let mut rng = ChaCha8Rng::seed_from_u64(13);
+        for mut d in backends {
+            let mut out = Outputs::new(&model);
+            let mut factors = TreeFactorization::for_model(&model);
+            for _ in 0..100 {
+                let (q, eta) = random_state(&mut rng, model.dof());
+                d.stage(
+                    &q,
+                    &eta,
+                    &mut StageOut {
+                        m: &mut out.m,
+                        factors: &mut factors,
+                        c: &mut out.c,
+                        jacobians: &mut out.jac,
+                        tip_poses: &mut out.poses,
+                    },
+                );
+                for (jac, pose) in out.jac.iter().zip(&out.poses) {
+                    let p = pose.origin;
+                    let skew = [[0.0, p[2], -p[1]], [-p[2], 0.0, p[0]], [p[1], -p[0], 0.0]];
+                    let want = Matrix6::from_fn(|i, j| match (i < 3, j < 3) {
+                        (true, false) => skew[i][j - 3],
+                        (false, true) => 0.0,
+                        _ => f64::from(u8::from(i == j)),
+                    });
+                    assert_eq!(jac.base, want, "{}: Jb", robot.name);
+                    assert_eq!(jac.tip_position(), p, "{}", robot.name);
+                }
+            }
         }
     }
 }

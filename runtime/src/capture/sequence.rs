@@ -173,6 +173,9 @@ impl CaptureWorld {
     ) -> (Vector3<f64>, Vector3<f64>, [f64; 6]) {
         let (mut force, mut torque, mut impulse) = (Vector3::zeros(), Vector3::zeros(), [0.0; 6]);
         for (a, hand) in self.hands.iter_mut().enumerate() {
+            if matches!(hand, HandState::Open { .. }) {
+                continue; // neither closes nor touches: its handle's motion is not needed
+            }
             let (tip, handle) = (&robot.tips[a], self.handles[a].motion(s));
             if at.t == at.step_start {
                 hand.close_if_due(at.step_start, tip, &handle);

@@ -173,6 +173,22 @@ impl TipDeviation {
 /// Columns of X solved and multiplied together (one vector register of f64).
 const BLOCK: usize = 4;
 
+/// Jb X = [X_v + X_w x p; X_w] for `W` columns X = [X_v; X_w] of base
+/// motion and the tip position p (the form of Jb:
+/// [`TipJacobian::tip_position`](crate::dynamics::TipJacobian::tip_position)).
+#[inline]
+fn base_to_tip<const W: usize>(x: &[[f64; W]; 6], p: &[f64; 3]) -> [[f64; W]; 6] {
+    // Plain loops: `std::array::from_fn` here was not inlined (a closure
+    // call per entry, a sixth of the controller's time).
+    let mut out = *x;
+    for (i, j, k) in [(0, 1, 2), (1, 2, 0), (2, 0, 1)] {
+        for c in 0..W {
+            out[i][c] = x[i][c] + (x[3 + j][c] * p[k] - x[3 + k][c] * p[j]);
+        }
+    }
+    out
+}
+
 /// Preallocated matrices of one control evaluation (row-major).
 #[derive(Debug, Clone)]
 struct Workspace {
@@ -337,7 +353,8 @@ impl ImpedanceController {
     }
 
     /// Step 3 (partition): Hb = L L^T, X = Hb^-1 Hbm, u = Fb + Jb^T Fh_b - cb,
-    /// Jh* = Jm - Jb X and r -= Jb Hb^-1 u, a row at a time. H* is never
+    /// Jh* = Jm - Jb X and r -= Jb Hb^-1 u, a row at a time (Jb X by the
+    /// form of Jb, [`base_to_tip`]). H* is never
     /// formed (see [`Self::torques_from`]).
     fn reduce(&mut self, input: &ControlInput<'_>) -> Result<(), ControlError> {
         let s = input.snapshot;
@@ -346,14 +363,23 @@ impl ImpedanceController {
         let n = nv - 6;
         let m = s.m.as_slice();
         // M is symmetric and column-major: row c of Hbm is column c of M below row 6.
-        let hb: [[f64; 6]; 6] = std::array::from_fn(|i| std::array::from_fn(|j| m[i + nv * j]));
+        let mut hb = [[0.0; 6]; 6];
+        for (j, col) in m.chunks_exact(nv).take(6).enumerate() {
+            for (i, row) in hb.iter_mut().enumerate() {
+                row[j] = col[i];
+            }
+        }
         let Some(chol) = Cholesky6::new(&hb) else {
             return Err(ControlError::BaseInertia { t: input.t });
         };
-        for (b, xb) in ws.x.iter_mut().enumerate() {
-            *xb = std::array::from_fn(|c| {
-                std::array::from_fn(|w| m.get(nv * (6 + BLOCK * b + w) + c).copied().unwrap_or(0.0))
-            });
+        // Column 6 + j of M holds column j of Hbm in its first six entries.
+        for (xb, cols) in ws.x.iter_mut().zip(m[6 * nv..].chunks(BLOCK * nv)) {
+            *xb = [[0.0; BLOCK]; 6];
+            for (w, col) in cols.chunks_exact(nv).enumerate() {
+                for (row, v) in xb.iter_mut().zip(col) {
+                    row[w] = *v;
+                }
+            }
             chol.solve_block(xb);
         }
         ws.jt_fh.fill(0.0);
@@ -365,21 +391,21 @@ impl ImpedanceController {
         ws.hb_inv_u = u;
         for (a, jac) in s.jacobians.iter().enumerate() {
             let (rows, cols) = (self.rows[a].clone(), self.joints[a].clone());
+            let p = jac.tip_position();
+            for (b, xb) in ws.x.iter().enumerate() {
+                let jb_x = base_to_tip(xb, &p);
+                for (i, row) in rows.clone().enumerate() {
+                    let out = &mut ws.jh[row * n + BLOCK * b..row * n + (BLOCK * (b + 1)).min(n)];
+                    out.iter_mut().zip(&jb_x[i]).for_each(|(h, v)| *h = -v);
+                }
+            }
+            let jb_u = base_to_tip(&u.map(|v| [v]), &p);
             for (i, row) in rows.enumerate() {
                 let jh = &mut ws.jh[row * n..(row + 1) * n];
-                for (b, xb) in ws.x.iter().enumerate() {
-                    let mut v = [0.0; BLOCK];
-                    for (c, xc) in xb.iter().enumerate() {
-                        let jb = jac.base[(i, c)];
-                        v.iter_mut().zip(xc).for_each(|(v, x)| *v -= jb * x);
-                    }
-                    let out = &mut jh[BLOCK * b..(BLOCK * (b + 1)).min(n)];
-                    out.copy_from_slice(&v[..out.len()]);
-                }
                 for (h, jm) in jh[cols.clone()].iter_mut().zip(jac.joints.row(i).iter()) {
                     *h += jm;
                 }
-                ws.r[row] -= (0..6).map(|c| jac.base[(i, c)] * u[c]).sum::<f64>();
+                ws.r[row] -= jb_u[i][0];
             }
         }
         Ok(())

@@ -53,6 +53,15 @@ impl TipJacobian {
         ))
     }
 
+    /// The tip's position p_h in the base frame, read off
+    /// Jb = [1, -[p_h]x; 0, 1], the form every backend's Jb has (module
+    /// `jacobian`; tested on both backends): a product with Jb is then
+    /// Jb [v; w] = [v + w x p_h; w], 12 flops instead of 66.
+    pub fn tip_position(&self) -> [f64; 3] {
+        let b = &self.base;
+        [b[(1, 5)], b[(2, 3)], b[(0, 4)]]
+    }
+
     /// `force += J^T w`: the generalised force [on the base; on the arm's
     /// `joints`] of a wrench `w` = [f; n] at the tip (base-frame
     /// components); [`tip_map::add_transpose_mul`].

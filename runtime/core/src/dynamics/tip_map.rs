@@ -17,16 +17,23 @@ impl<T: Copy + Add<Output = T> + Mul<Output = T>> Arithmetic for T {}
 /// joint rates), each row summed from the first column on.
 #[inline]
 pub fn twist<T: Arithmetic>(jb: &[T], jm: &[T], eta_base: &[T], qd: &[T]) -> [T; 6] {
-    std::array::from_fn(|i| {
-        let mut t = jb[i] * eta_base[0];
-        for c in 1..6 {
-            t = t + jb[i + 6 * c] * eta_base[c];
+    // Plain loops: `std::array::from_fn` here was not inlined (a closure
+    // call per row).
+    let mut t: [T; 6] = jb[..6].try_into().expect("Jb is 6 x 6");
+    for t in &mut t {
+        *t = *t * eta_base[0];
+    }
+    for (col, &e) in jb.chunks_exact(6).zip(eta_base).skip(1) {
+        for (t, &j) in t.iter_mut().zip(col) {
+            *t = *t + j * e;
         }
-        for (j, &q) in qd.iter().enumerate() {
-            t = t + jm[i + 6 * j] * q;
+    }
+    for (col, &q) in jm.chunks_exact(6).zip(qd) {
+        for (t, &j) in t.iter_mut().zip(col) {
+            *t = *t + j * q;
         }
-        t
-    })
+    }
+    t
 }
 
 /// `force_base += Jb^T w`, `force_joints += Jm^T w`: the generalised force
