@@ -38,7 +38,15 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let merged = output::merge(&args.dirs, &args.out, args.allow_incomplete).map_err(study_error)?;
     let (summary, rows) = output::finish(&args.out).map_err(study_error)?;
     let columns = Columns::from_header(&merged.meta.columns).map_err(CliError::Input)?;
-    let files = finish_outputs(&args.out, &plot_title(&merged.meta.scenario), &columns, &rows, &summary)?;
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let files = finish_outputs(
+        &args.out,
+        &plot_title(&merged.meta.scenario),
+        &columns,
+        &rows,
+        &summary,
+        threads,
+    )?;
     let head = format!(
         "{}: merged {} runs from {} folders (seed {}, {} backend)\n",
         merged.meta.scenario,

@@ -322,6 +322,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         &done.columns,
         &done.rows,
         &done.summary,
+        done.threads,
     )?;
     let (wall, threads) = (done.wall_s, done.threads);
     let rate = if wall > 0.0 {
@@ -351,21 +352,41 @@ pub fn plot_title(scenario: &str) -> String {
         .map_or_else(|| scenario.to_string(), |s| s.to_string_lossy().into_owned())
 }
 
-/// Draws the plots of a finished folder; returns every file of it.
+/// Draws the plots of a finished folder; returns every file of it. With
+/// `threads` > 1 the study's plots and the retained histories (their
+/// files and envelopes) are written at the same time.
 pub fn finish_outputs(
     dir: &Path,
     title: &str,
     columns: &Columns,
     rows: &[Row],
     summary: &Summary,
+    threads: usize,
 ) -> Result<Vec<PathBuf>, CliError> {
-    let plots = study_plots::draw_study(dir, title, columns, rows, summary).map_err(CliError::Failure)?;
-    let mut files: Vec<PathBuf> = [RUNS, SUMMARY, STUDY].iter().map(|f| dir.join(f)).collect();
-    files.extend(plots);
-    if let Some(kept) = output::finish_retained(dir, rows).map_err(study_error)? {
-        files.extend([retain::RETAINED, retain::STORE].map(|f| dir.join(f)));
+    let plots = || study_plots::draw_study(dir, title, columns, rows, summary).map_err(CliError::Failure);
+    let retained = || -> Result<Vec<PathBuf>, CliError> {
+        let Some(kept) = output::finish_retained(dir, rows).map_err(study_error)? else {
+            return Ok(Vec::new());
+        };
+        let mut files = [retain::RETAINED, retain::STORE].map(|f| dir.join(f)).to_vec();
         files.extend(study_plots::draw_envelopes(dir, title, &kept, rows).map_err(CliError::Failure)?);
-    }
+        Ok(files)
+    };
+    let (plots, retained) = if threads > 1 {
+        std::thread::scope(|scope| {
+            let plots = scope.spawn(plots);
+            let retained = retained();
+            let plots = plots
+                .join()
+                .unwrap_or_else(|_| Err(CliError::Failure("drawing the study's plots panicked".into())));
+            (plots, retained)
+        })
+    } else {
+        (plots(), retained())
+    };
+    let mut files: Vec<PathBuf> = [RUNS, SUMMARY, STUDY].iter().map(|f| dir.join(f)).collect();
+    files.extend(plots?);
+    files.extend(retained?);
     Ok(files)
 }
 

@@ -46,6 +46,9 @@ pub trait SupportedLaneCount: sealed::Sealed {
 
     /// `a b + c` with one rounding per lane (an FMA instruction).
     fn fused_mul_add(a: Self::Vector, b: Self::Vector, c: Self::Vector) -> Self::Vector;
+
+    /// The square root of every lane, correctly rounded (as `f64::sqrt`).
+    fn sqrt(v: Self::Vector) -> Self::Vector;
 }
 
 mod sealed {
@@ -77,6 +80,11 @@ macro_rules! lane_count {
             #[inline(always)]
             fn fused_mul_add(a: $vector, b: $vector, c: $vector) -> $vector {
                 a.mul_add(b, c)
+            }
+
+            #[inline(always)]
+            fn sqrt(v: $vector) -> $vector {
+                v.sqrt()
             }
         }
     };
@@ -134,6 +142,19 @@ where
         let mut values = self.to_array();
         values[i] = value;
         *self = Self::new(values);
+    }
+
+    /// The lanes as an array, to read and write in place.
+    #[inline(always)]
+    pub fn lanes_mut(&mut self) -> &mut [f64; N] {
+        &mut as_arrays_mut(std::slice::from_mut(self))[0]
+    }
+
+    /// `f64::sqrt` per lane (IEEE square roots are correctly rounded, so
+    /// each lane equals the scalar root).
+    #[inline(always)]
+    pub fn sqrt(self) -> Self {
+        Lanes(LaneCount::<N>::sqrt(self.0))
     }
 
     /// `a b + c` per lane, exactly as [`crate::scalar::mul_add`]: fused iff the
@@ -377,7 +398,12 @@ mod tests {
             assert_eq!((-a).lane(i).to_bits(), (-x).to_bits());
             let fma = Lanes::mul_add(a, b, c).lane(i);
             assert_eq!(fma.to_bits(), scalar::mul_add(x, y, z).to_bits());
+            assert_eq!((b * b).sqrt().lane(i).to_bits(), (y * y).sqrt().to_bits());
+            assert!(a.sqrt().lane(i).is_nan() == x.sqrt().is_nan());
         }
+        let mut d = a;
+        d.lanes_mut()[2] = 7.0;
+        assert_eq!(d.to_array(), [1.5, -2.0, 7.0, 0.1]);
     }
 
     #[test]

@@ -55,7 +55,8 @@ use std::ops::Range;
 
 use nalgebra::{Matrix3, Vector3, Vector6};
 
-use super::linalg::{self, Cholesky6};
+use super::linalg;
+use super::reduction::{BLOCK, LaneReduction, Reduction};
 use super::rotation::{left_jacobian, left_jacobian_inverse, left_jacobian_inverse_rate, rotation_vector};
 use super::singularity::SingularityMonitor;
 use super::{ControlError, ControlInput, JointController, TipReference};
@@ -170,34 +171,18 @@ impl TipDeviation {
     }
 }
 
-/// Columns of X solved and multiplied together (one vector register of f64).
-const BLOCK: usize = 4;
-
-/// Jb X = [X_v + X_w x p; X_w] for `W` columns X = [X_v; X_w] of base
-/// motion and the tip position p (the form of Jb:
-/// [`TipJacobian::tip_position`](crate::dynamics::TipJacobian::tip_position)).
-#[inline]
-fn base_to_tip<const W: usize>(x: &[[f64; W]; 6], p: &[f64; 3]) -> [[f64; W]; 6] {
-    // Plain loops: `std::array::from_fn` here was not inlined (a closure
-    // call per entry, a sixth of the controller's time).
-    let mut out = *x;
-    for (i, j, k) in [(0, 1, 2), (1, 2, 0), (2, 0, 1)] {
-        for c in 0..W {
-            out[i][c] = x[i][c] + (x[3 + j][c] * p[k] - x[3 + k][c] * p[j]);
-        }
-    }
-    out
-}
-
 /// Preallocated matrices of one control evaluation (row-major).
 #[derive(Debug, Clone)]
 struct Workspace {
     /// Hb^-1 u.
     hb_inv_u: [f64; 6],
-    /// X = Hb^-1 Hbm in blocks of [`BLOCK`] columns (zero beyond n).
-    x: Vec<[[f64; BLOCK]; 6]>,
-    /// Jh* = Jm - Jb X, k x n.
-    jh: Vec<f64>,
+    /// Hb = L L^T, X = Hb^-1 Hbm, Jh* and its factors.
+    reduction: Reduction<f64>,
+    /// `reduction` was supplied for the next evaluation
+    /// ([`JointController::supply_reduction`]).
+    supplied: bool,
+    /// The elimination of a square Jh* met a zero pivot.
+    elimination_failed: bool,
     /// b, then r; k.
     r: Vec<f64>,
     /// q'', n.
@@ -210,9 +195,6 @@ struct Workspace {
     accel: Vec<Vector6<f64>>,
     /// The tips' deviations from their references.
     deviations: Vec<TipDeviation>,
-    /// A square Jh*'s copy that its elimination overwrites (empty if Jh*
-    /// is not square).
-    elimination: Vec<f64>,
     /// Cholesky factor of Jh* Jh*^T (+ l^2 I), k x k.
     y: Vec<f64>,
 }
@@ -279,15 +261,15 @@ impl ImpedanceController {
         let joints: Vec<_> = model.arms.iter().map(|a| a.joints.clone()).collect();
         let ws = Workspace {
             hb_inv_u: [0.0; 6],
-            x: vec![[[0.0; BLOCK]; 6]; n.div_ceil(BLOCK)],
-            jh: vec![0.0; k * n],
+            reduction: Reduction::new(rows.clone(), joints.clone(), n),
+            supplied: false,
+            elimination_failed: false,
             r: vec![0.0; k],
             qdd: vec![0.0; n],
             fh_b: vec![Vector6::zeros(); model.arms.len()],
             jt_fh: vec![0.0; model.nv()],
             accel: vec![Vector6::zeros(); model.arms.len()],
             deviations: Vec::with_capacity(model.arms.len()),
-            elimination: if k == n { vec![0.0; k * k] } else { Vec::new() },
             y: vec![0.0; k * k],
         };
         Ok(ImpedanceController {
@@ -352,60 +334,35 @@ impl ImpedanceController {
         }
     }
 
-    /// Step 3 (partition): Hb = L L^T, X = Hb^-1 Hbm, u = Fb + Jb^T Fh_b - cb,
-    /// Jh* = Jm - Jb X and r -= Jb Hb^-1 u, a row at a time (Jb X by the
-    /// form of Jb, [`base_to_tip`]). H* is never
-    /// formed (see [`Self::torques_from`]).
+    /// Step 3 (partition): Hb = L L^T, X = Hb^-1 Hbm and Jh* = Jm - Jb X
+    /// ([`Reduction`], unless supplied), u = Fb + Jb^T Fh_b - cb and
+    /// r -= Jb Hb^-1 u. H* is never formed (see [`Self::torques_from`]).
     fn reduce(&mut self, input: &ControlInput<'_>) -> Result<(), ControlError> {
         let s = input.snapshot;
         let ws = &mut self.ws;
-        let nv = s.m.nrows();
-        let n = nv - 6;
-        let m = s.m.as_slice();
-        // M is symmetric and column-major: row c of Hbm is column c of M below row 6.
-        let mut hb = [[0.0; 6]; 6];
-        for (j, col) in m.chunks_exact(nv).take(6).enumerate() {
-            for (i, row) in hb.iter_mut().enumerate() {
-                row[j] = col[i];
-            }
+        if !std::mem::take(&mut ws.supplied) {
+            let jacobians = s.jacobians.iter().map(|j| (j.base.as_slice(), j.joints.as_slice()));
+            ws.reduction.compute(s.m.as_slice(), jacobians);
         }
-        let Some(chol) = Cholesky6::new(&hb) else {
+        let failures = ws.reduction.failures(0);
+        if failures.base_inertia {
             return Err(ControlError::BaseInertia { t: input.t });
-        };
-        // Column 6 + j of M holds column j of Hbm in its first six entries.
-        for (xb, cols) in ws.x.iter_mut().zip(m[6 * nv..].chunks(BLOCK * nv)) {
-            *xb = [[0.0; BLOCK]; 6];
-            for (w, col) in cols.chunks_exact(nv).enumerate() {
-                for (row, v) in xb.iter_mut().zip(col) {
-                    row[w] = *v;
-                }
-            }
-            chol.solve_block(xb);
         }
+        ws.elimination_failed = failures.elimination;
         ws.jt_fh.fill(0.0);
         for ((jac, fh), joints) in s.jacobians.iter().zip(&ws.fh_b).zip(&self.joints) {
             jac.add_transpose_mul(fh, joints.clone(), &mut ws.jt_fh);
         }
-        let mut u: [f64; 6] = std::array::from_fn(|c| input.base_wrench[c] + ws.jt_fh[c] - s.c[c]);
-        chol.solve(&mut u);
+        let mut u: [f64; 6] = [0.0; 6];
+        for (c, u) in u.iter_mut().enumerate() {
+            *u = input.base_wrench[c] + ws.jt_fh[c] - s.c[c];
+        }
+        ws.reduction.solve_base(&mut u);
         ws.hb_inv_u = u;
-        for (a, jac) in s.jacobians.iter().enumerate() {
-            let (rows, cols) = (self.rows[a].clone(), self.joints[a].clone());
-            let p = jac.tip_position();
-            for (b, xb) in ws.x.iter().enumerate() {
-                let jb_x = base_to_tip(xb, &p);
-                for (i, row) in rows.clone().enumerate() {
-                    let out = &mut ws.jh[row * n + BLOCK * b..row * n + (BLOCK * (b + 1)).min(n)];
-                    out.iter_mut().zip(&jb_x[i]).for_each(|(h, v)| *h = -v);
-                }
-            }
-            let jb_u = base_to_tip(&u.map(|v| [v]), &p);
-            for (i, row) in rows.enumerate() {
-                let jh = &mut ws.jh[row * n..(row + 1) * n];
-                for (h, jm) in jh[cols.clone()].iter_mut().zip(jac.joints.row(i).iter()) {
-                    *h += jm;
-                }
-                ws.r[row] -= jb_u[i][0];
+        for (jac, rows) in s.jacobians.iter().zip(&self.rows) {
+            let jb_u = Reduction::base_to_tip(jac.base.as_slice(), &u);
+            for (r, jb_u) in ws.r[rows.clone()].iter_mut().zip(jb_u) {
+                *r -= jb_u;
             }
         }
         Ok(())
@@ -416,7 +373,7 @@ impl ImpedanceController {
     /// monitor's lower bound falls below the threshold.
     fn solve_task(&mut self, t: f64) -> Result<(), ControlError> {
         let policy = self.config.singularity;
-        let jh = self.ws.jh.as_slice();
+        let jh = self.ws.reduction.jh();
         let monitor = self.monitor.get_mut();
         let bound = monitor.lower_bound(jh);
         let sigma = if bound >= policy.threshold {
@@ -444,20 +401,21 @@ impl ImpedanceController {
         self.damping = lambda2.sqrt();
         let ws = &mut self.ws;
         let (k, n) = (ws.r.len(), ws.qdd.len());
+        let jh = ws.reduction.jh();
         if lambda2 == 0.0 && k == n {
-            ws.elimination.copy_from_slice(&ws.jh);
-            ws.qdd.copy_from_slice(&ws.r);
-            if !linalg::solve_in_place(&mut ws.elimination, n, &mut ws.qdd) {
+            if ws.elimination_failed {
                 return Err(singular(0.0));
             }
+            ws.qdd.copy_from_slice(&ws.r);
+            ws.reduction.solve_task(&mut ws.qdd, 0);
         } else {
-            if !linalg::gram_cholesky(&ws.jh, k, n, lambda2, &mut ws.y) {
-                return Err(singular(self.monitor.get_mut().exact(&ws.jh)));
+            if !linalg::gram_cholesky(jh, k, n, lambda2, &mut ws.y) {
+                return Err(singular(self.monitor.get_mut().exact(jh)));
             }
             linalg::cholesky_solve(&ws.y, k, &mut ws.r);
             // q'' = Jh*^T y.
             ws.qdd.fill(0.0);
-            for (row, y) in ws.jh.chunks_exact(n).zip(&ws.r) {
+            for (row, y) in jh.chunks_exact(n).zip(&ws.r) {
                 linalg::axpy(&mut ws.qdd, *y, row);
             }
         }
@@ -479,7 +437,7 @@ impl ImpedanceController {
         let m = s.m.as_slice();
         let qdd = ws.qdd.as_slice();
         let mut y = ws.hb_inv_u.map(|v| -v);
-        for (xb, qb) in ws.x.iter().zip(qdd.chunks(BLOCK)) {
+        for (xb, qb) in ws.reduction.x().iter().zip(qdd.chunks(BLOCK)) {
             for (yc, xc) in y.iter_mut().zip(xb) {
                 *yc += linalg::dot(xc, qb);
             }
@@ -511,7 +469,7 @@ impl JointController for ImpedanceController {
             Sigma::Unknown => None,
             Sigma::Exact(sigma) => Some(sigma),
             Sigma::Above(_) => {
-                let sigma = self.monitor.borrow_mut().exact(&self.ws.jh);
+                let sigma = self.monitor.borrow_mut().exact(self.ws.reduction.jh());
                 self.sigma.set(Sigma::Exact(sigma));
                 Some(sigma)
             }
@@ -528,6 +486,15 @@ impl JointController for ImpedanceController {
 
     fn deviations(&self) -> Option<&[TipDeviation]> {
         Some(&self.ws.deviations)
+    }
+
+    fn reduction(&self) -> Option<&Reduction<f64>> {
+        Some(&self.ws.reduction)
+    }
+
+    fn supply_reduction(&mut self, lanes: &dyn LaneReduction, lane: usize) {
+        lanes.copy_lane_into(&mut self.ws.reduction, lane);
+        self.ws.supplied = true;
     }
 
     /// Replaces arm `arm`'s gains; the task (full or translation only) must
@@ -717,7 +684,12 @@ mod tests {
             },
         )
         .expect("valid");
-        ctl.ws.jh = (0..36).map(|e| if e % 7 == 0 && e < 35 { 1.0 } else { 0.0 }).collect();
+        ctl.ws
+            .reduction
+            .jh_mut()
+            .iter_mut()
+            .enumerate()
+            .for_each(|(e, v)| *v = if e % 7 == 0 && e < 35 { 1.0 } else { 0.0 });
         ctl.ws.r = vec![1.0; 6];
         ctl.solve_task(0.0).expect("damped");
         assert_eq!(ctl.min_singular_value(), Some(0.0));

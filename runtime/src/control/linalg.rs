@@ -7,11 +7,11 @@
 //! runs over whole rows (dot products and axpys, which the compiler
 //! vectorises), never over strided columns.
 //!
-//! - [`solve_in_place`]: A x = b by Gaussian elimination with partial
-//!   pivoting, b carried along (row swaps are contiguous).
-//! - [`Cholesky6`]: Hb = L L^T of the 6 x 6 base inertia, and solves with
-//!   one or many right-hand sides.
-//! - [`gram_cholesky`] / [`cholesky_solve`]: A A^T + l^2 I = L L^T.
+//! - [`gram_cholesky`] / [`cholesky_solve`]: A A^T + l^2 I = L L^T (the
+//!   minimum-norm and damped solves of Jh*).
+//!
+//! The Cholesky factors of Hb and the LU factors of a square Jh* are in
+//! [`super::reduction`], written once for one run and for lanes.
 
 /// The sum of `f(a_i, b_i)` over the shorter length, in four interleaved
 /// partial sums (one vector register: a sum in strict order cannot be
@@ -41,73 +41,6 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
 #[inline]
 pub fn axpy(y: &mut [f64], alpha: f64, x: &[f64]) {
     y.iter_mut().zip(x).for_each(|(y, x)| *y += alpha * x);
-}
-
-/// Rows `k` and `i > k` of a row-major matrix with rows of `n`.
-fn two_rows(data: &mut [f64], n: usize, k: usize, i: usize) -> (&[f64], &mut [f64]) {
-    debug_assert!(k < i);
-    let (upper, lower) = data.split_at_mut(i * n);
-    (&upper[k * n..(k + 1) * n], &mut lower[..n])
-}
-
-/// The Cholesky factor L (lower, row-major) of a 6 x 6 SPD matrix, with
-/// the reciprocals of its diagonal.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Cholesky6 {
-    l: [[f64; 6]; 6],
-    inv_diag: [f64; 6],
-}
-
-impl Cholesky6 {
-    /// Factors the symmetric `a` (only its lower triangle is read); `None`
-    /// if it is not positive definite.
-    pub fn new(a: &[[f64; 6]; 6]) -> Option<Self> {
-        let mut l = [[0.0; 6]; 6];
-        let mut inv_diag = [0.0; 6];
-        for i in 0..6 {
-            for j in 0..=i {
-                let s = a[i][j] - dot(&l[i][..j], &l[j][..j]);
-                if i == j {
-                    if !(s > 0.0 && s.is_finite()) {
-                        return None;
-                    }
-                    l[i][i] = s.sqrt();
-                    inv_diag[i] = 1.0 / l[i][i];
-                } else {
-                    l[i][j] = s * inv_diag[j];
-                }
-            }
-        }
-        Some(Cholesky6 { l, inv_diag })
-    }
-
-    /// Solves A x = b in place (a block of one column).
-    #[inline]
-    pub fn solve(&self, b: &mut [f64; 6]) {
-        let mut block = b.map(|v| [v]);
-        self.solve_block(&mut block);
-        *b = block.map(|[v]| v);
-    }
-
-    /// Solves A X = B in place for a block of `W` right-hand sides
-    /// (`b[i]` holds row i of B on entry), the `W` columns at once.
-    #[inline]
-    pub fn solve_block<const W: usize>(&self, b: &mut [[f64; W]; 6]) {
-        for i in 0..6 {
-            for j in 0..i {
-                let (bj, l) = (b[j], self.l[i][j]);
-                b[i].iter_mut().zip(bj).for_each(|(v, w)| *v -= l * w);
-            }
-            b[i].iter_mut().for_each(|v| *v *= self.inv_diag[i]);
-        }
-        for i in (0..6).rev() {
-            for j in i + 1..6 {
-                let (bj, l) = (b[j], self.l[j][i]);
-                b[i].iter_mut().zip(bj).for_each(|(v, w)| *v -= l * w);
-            }
-            b[i].iter_mut().for_each(|v| *v *= self.inv_diag[i]);
-        }
-    }
 }
 
 /// Y = A A^T + lambda2 I for the row-major k x n `a`, factored in place
@@ -144,44 +77,6 @@ pub fn cholesky_solve(l: &[f64], k: usize, b: &mut [f64]) {
     }
 }
 
-/// Solves A x = b in place by Gaussian elimination with partial pivoting,
-/// b carried along (`a` row-major n x n, overwritten; `b` becomes x).
-/// `false` if a pivot is zero or not finite.
-pub fn solve_in_place(a: &mut [f64], n: usize, b: &mut [f64]) -> bool {
-    for k in 0..n {
-        let mut pivot = k;
-        let mut best = a[k * n + k].abs();
-        for i in k + 1..n {
-            let v = a[i * n + k].abs();
-            pivot = if v > best { i } else { pivot };
-            best = best.max(v);
-        }
-        let d = a[pivot * n + k];
-        if d == 0.0 || !d.is_finite() {
-            return false;
-        }
-        if pivot != k {
-            let (upper, lower) = a.split_at_mut(pivot * n);
-            upper[k * n..(k + 1) * n].swap_with_slice(&mut lower[..n]);
-            b.swap(pivot, k);
-        }
-        let inv = 1.0 / d;
-        a[k * n + k] = inv;
-        let (bk, below) = b[k..n].split_first_mut().expect("k < n");
-        for (i, bi) in (k + 1..n).zip(below) {
-            let (rk, ri) = two_rows(a, n, k, i);
-            let l = ri[k] * inv;
-            axpy(&mut ri[k + 1..], -l, &rk[k + 1..]);
-            *bi -= l * *bk;
-        }
-    }
-    for i in (0..n).rev() {
-        let row = &a[i * n..(i + 1) * n];
-        b[i] = (b[i] - dot(&row[i + 1..], &b[i + 1..n])) * row[i];
-    }
-    true
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -197,58 +92,6 @@ mod tests {
 
     fn row_major(a: &DMatrix<f64>) -> Vec<f64> {
         a.transpose().as_slice().to_vec()
-    }
-
-    #[test]
-    fn elimination_solves() {
-        let a = test_matrix(7, 7, 3);
-        let x = DVector::from_fn(7, |i, _| i as f64 - 2.5);
-        let mut b = (&a * &x).as_slice().to_vec();
-        assert!(solve_in_place(&mut row_major(&a), 7, &mut b));
-        for i in 0..7 {
-            assert!((b[i] - x[i]).abs() < 1e-12, "{b:?}");
-        }
-    }
-
-    #[test]
-    fn elimination_pivots_past_a_zero_diagonal() {
-        let a = DMatrix::from_row_slice(3, 3, &[0.0, 2.0, 1.0, 1.0, 0.0, 3.0, 4.0, 1.0, 0.0]);
-        let x = DVector::from_row_slice(&[1.0, -2.0, 0.5]);
-        let mut b = (&a * &x).as_slice().to_vec();
-        assert!(solve_in_place(&mut row_major(&a), 3, &mut b));
-        assert!(b.iter().zip(x.iter()).all(|(b, x)| (b - x).abs() < 1e-14), "{b:?}");
-    }
-
-    #[test]
-    fn elimination_reports_an_exactly_singular_matrix() {
-        let mut a = test_matrix(4, 4, 5);
-        let row = a.row(1).into_owned();
-        a.set_row(3, &(row * 2.0));
-        a.set_row(2, &nalgebra::RowDVector::zeros(4));
-        assert!(!solve_in_place(&mut row_major(&a), 4, &mut [1.0; 4]));
-    }
-
-    fn spd6() -> DMatrix<f64> {
-        let b = test_matrix(6, 9, 9);
-        &b * b.transpose() + DMatrix::identity(6, 6) * 0.1
-    }
-
-    #[test]
-    fn cholesky6_solves_one_and_many_right_hand_sides_and_rejects_indefinite_matrices() {
-        let a = spd6();
-        let rows: [[f64; 6]; 6] = std::array::from_fn(|i| std::array::from_fn(|j| a[(i, j)]));
-        let chol = Cholesky6::new(&rows).expect("SPD");
-        let x = DVector::from_fn(6, |i, _| (i as f64).sin());
-        let mut b: [f64; 6] = std::array::from_fn(|i| (&a * &x)[i]);
-        chol.solve(&mut b);
-        assert!(b.iter().zip(x.iter()).all(|(b, x)| (b - x).abs() < 1e-10), "{b:?}");
-        let xs = test_matrix(6, 4, 11);
-        let b = &a * &xs;
-        let mut bs: [[f64; 4]; 6] = std::array::from_fn(|i| std::array::from_fn(|j| b[(i, j)]));
-        chol.solve_block(&mut bs);
-        assert!((0..24).all(|e| (bs[e / 4][e % 4] - xs[(e / 4, e % 4)]).abs() < 1e-10));
-        let neg: [[f64; 6]; 6] = rows.map(|r| r.map(|v| -v));
-        assert!(Cholesky6::new(&neg).is_none());
     }
 
     #[test]

@@ -17,6 +17,7 @@ pub mod analytic;
 pub mod base;
 pub mod impedance;
 pub(crate) mod linalg;
+pub mod reduction;
 pub mod rotation;
 pub mod singularity;
 
@@ -130,6 +131,21 @@ pub trait JointController: Send {
     fn deviations(&self) -> Option<&[TipDeviation]> {
         None
     }
+
+    /// The [`Reduction`](reduction::Reduction) of M and the Jacobians the
+    /// next evaluation reads, for a caller in lockstep that computes it on
+    /// lanes for many runs at once: it copies its lane in and calls
+    /// [`supply_reduction`](Self::supply_reduction). `None` (the default)
+    /// for controllers without one.
+    fn reduction(&self) -> Option<&reduction::Reduction<f64>> {
+        None
+    }
+
+    /// Lane `lane` of `lanes` is the reduction of the snapshot the next
+    /// evaluation reads (same layout as [`reduction`](Self::reduction)'s):
+    /// that evaluation uses it instead of computing it. Ignored by
+    /// controllers without a reduction.
+    fn supply_reduction(&mut self, _lanes: &dyn reduction::LaneReduction, _lane: usize) {}
 
     /// Replaces the impedance of arm `arm` (a supervisor retuning the
     /// controller, e.g. after a grasp). Controllers without an impedance

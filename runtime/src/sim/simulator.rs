@@ -667,6 +667,18 @@ impl Simulation {
         (self.plant.control_now && self.plant.controller.is_some()) || self.records()
     }
 
+    /// The joint controller that evaluates at the stage being prepared
+    /// (after [`begin_stage`](Self::begin_stage)), if it does: for a caller
+    /// in lockstep that supplies its
+    /// [`reduction`](JointController::supply_reduction).
+    pub fn stage_controller(&mut self) -> Option<&mut dyn JointController> {
+        let plant = &mut self.plant;
+        match plant.controller.as_deref_mut() {
+            Some(c) if plant.control_now => Some(c),
+            _ => None,
+        }
+    }
+
     /// Whether the stage being evaluated is recorded: a step's first stage
     /// at a multiple of the decimation, and the final evaluation.
     fn records(&self) -> bool {

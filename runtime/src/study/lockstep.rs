@@ -2,8 +2,12 @@
 //! advances N runs at once, and at every RK4 stage one lane `stage` call
 //! (the generated dynamics over [`Lanes<N>`]) evaluates the dynamics of all
 //! N, and the maps of its Jacobians run on lanes too: the tips' twists
-//! J eta, the generalised force J^T w of the tip loads and the solve.
-//! Everything else of a run (environment, controller, jets, sensors,
+//! J eta, the generalised force J^T w of the tip loads and the solve. At a
+//! stage where controllers evaluate, the part of their law that depends
+//! only on M and the Jacobians (Hb = L L^T, X = Hb^-1 Hbm, Jh* and its LU
+//! factors: [`Reduction`]) runs on lanes too, and each lane's is copied
+//! into its controller. Everything else of a run (environment, the rest of
+//! the controller, jets, sensors,
 //! loads, the RK4 arithmetic, events, the watchdog) runs per lane in scalar
 //! code, the code of a run alone ([`Simulation::begin_stage`],
 //! [`Simulation::end_stage`]). As lane i of the lane stage is bit for bit
@@ -31,6 +35,7 @@ use super::execute::OnFinished;
 use super::outcome::{RunCapture, RunOutcome, checked, panic_failure, run_guarded};
 use super::spec::Study;
 use super::table::{Columns, Row};
+use crate::control::reduction::Reduction;
 use crate::dynamics::{StageOut, tip_map};
 use crate::model::Model;
 use crate::sim::{Progress, SimError, Simulation};
@@ -217,6 +222,9 @@ where
     /// Each arm's tip twist J eta (6 per arm), and those of one lane.
     twists: Vec<Lanes<N>>,
     lane_twists: Vec<[f64; 6]>,
+    /// The controllers' reduction of M and the Jacobians on lanes (at the
+    /// first stage that evaluates a controller that has one).
+    reduction: Option<Reduction<Lanes<N>>>,
     /// The first error of `finished`; the worker then takes no new run.
     error: Option<StudyError>,
 }
@@ -238,6 +246,7 @@ where
             joints: Vec::new(),
             twists: Vec::new(),
             lane_twists: Vec::new(),
+            reduction: None,
             error: None,
         }
     }
@@ -294,6 +303,9 @@ where
             return self.end_all(&*payload);
         }
         self.scatter();
+        if let Err(payload) = catch_unwind(AssertUnwindSafe(|| self.supply_reductions())) {
+            return self.end_all(&*payload);
+        }
         self.each_lane(|run| run.simulation_mut().end_stage_force().map(|()| Progress::Running));
         if let Err(payload) = catch_unwind(AssertUnwindSafe(|| self.solve())) {
             return self.end_all(&*payload);
@@ -323,6 +335,36 @@ where
                 Err(stop) => end_lane(self.queue, &mut self.lanes[i], stop),
             };
             self.keep(done);
+        }
+    }
+
+    /// The controllers' reduction (Hb = L L^T, X, Jh* and its factors) of
+    /// every lane whose controller evaluates at this stage, on lanes from
+    /// the lane stage, each lane's copied into its controller. A controller
+    /// of another task layout than the first computes its own.
+    fn supply_reductions(&mut self) {
+        let mut due = [false; N];
+        for (i, lane) in self.lanes.iter_mut().enumerate() {
+            let Some(lane) = lane else { continue };
+            let Some(scalar) = lane.run.simulation_mut().stage_controller().and_then(|c| c.reduction()) else {
+                continue;
+            };
+            let lanes = self.reduction.get_or_insert_with(|| Reduction::like(scalar));
+            due[i] = lanes.same_layout(scalar);
+        }
+        if !due.contains(&true) {
+            return;
+        }
+        let (out, lanes) = (
+            self.out.as_ref().expect("gathered"),
+            self.reduction.as_mut().expect("made"),
+        );
+        lanes.compute(&out.m, out.jacobians.iter().map(|j| (&j.base[..], &j.joints[..])));
+        for (i, lane) in self.lanes.iter_mut().enumerate() {
+            if let (true, Some(lane)) = (due[i], lane) {
+                let controller = lane.run.simulation_mut().stage_controller().expect("due");
+                controller.supply_reduction(lanes, i);
+            }
         }
     }
 

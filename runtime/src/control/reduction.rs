@@ -1,0 +1,623 @@
+//! The part of the impedance law that depends only on M and the Jacobians
+//! (SPEC section 3, step 3): Hb = L L^T, X = Hb^-1 Hbm, Jh* = Jm - Jb X and,
+//! for a square Jh*, its LU factors with partial pivoting. Written once over
+//! any [`Real`]: `f64` for one run (the controller computes it itself) and
+//! [`Lanes<N>`] for runs in lockstep (the study computes it for all lanes
+//! at once and hands each lane's controller its own, [`Reduction::copy_lane`]).
+//! Both run the same operations in the same order (no fused multiply-add;
+//! the pivot of each lane is chosen as the scalar code chooses it), so every
+//! lane equals the scalar result bit for bit.
+//!
+//! Layouts: M (nv x nv) and Jb (6 x 6), Jm (6 x n_arm) are column-major, as
+//! a stage writes them; Jh* and its factors are row-major k x n.
+
+use std::ops::{Add, Div, Mul, Neg, Range, Sub};
+
+use spacearm_core::lanes::{LaneCount, Lanes, SupportedLaneCount, as_arrays, as_arrays_mut};
+
+/// Columns of X solved and multiplied together (one vector register of f64).
+pub const BLOCK: usize = 4;
+
+/// What the reduction needs of a number: `f64`, or [`Lanes<N>`] of them.
+pub trait Real:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self>
+{
+    /// Values held (1 for `f64`).
+    const LANES: usize;
+
+    /// `value` in every lane.
+    fn splat(value: f64) -> Self;
+
+    /// The square root of every lane.
+    fn sqrt(self) -> Self;
+
+    /// The lanes of a slice, read in place: `lanes(v)[i][l]` is lane `l` of `v[i]`.
+    fn lane(values: &[Self], i: usize, l: usize) -> f64;
+
+    /// Lane `l` of `values[i]`, to write.
+    fn lane_mut(values: &mut [Self], i: usize, l: usize) -> &mut f64;
+}
+
+impl Real for f64 {
+    const LANES: usize = 1;
+
+    #[inline(always)]
+    fn splat(value: f64) -> f64 {
+        value
+    }
+
+    #[inline(always)]
+    fn sqrt(self) -> f64 {
+        f64::sqrt(self)
+    }
+
+    #[inline(always)]
+    fn lane(values: &[f64], i: usize, _: usize) -> f64 {
+        values[i]
+    }
+
+    #[inline(always)]
+    fn lane_mut(values: &mut [f64], i: usize, _: usize) -> &mut f64 {
+        &mut values[i]
+    }
+}
+
+impl<const N: usize> Real for Lanes<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    const LANES: usize = N;
+
+    #[inline(always)]
+    fn splat(value: f64) -> Self {
+        Lanes::splat(value)
+    }
+
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        Lanes::sqrt(self)
+    }
+
+    #[inline(always)]
+    fn lane(values: &[Self], i: usize, l: usize) -> f64 {
+        as_arrays(values)[i][l]
+    }
+
+    #[inline(always)]
+    fn lane_mut(values: &mut [Self], i: usize, l: usize) -> &mut f64 {
+        &mut as_arrays_mut(values)[i][l]
+    }
+}
+
+/// Hb = L L^T, X = Hb^-1 Hbm, Jh* and its factors at one state (or one per
+/// lane), with what failed.
+#[derive(Debug, Clone)]
+pub struct Reduction<T: Real> {
+    /// Task rows of each arm in Jh*.
+    rows: Vec<Range<usize>>,
+    /// Joints of each arm.
+    joints: Vec<Range<usize>>,
+    /// L, row-major (lower triangle), and the reciprocals of its diagonal.
+    l: [[T; 6]; 6],
+    inv_diag: [T; 6],
+    /// The pivots of Hb's Cholesky factorisation (L_ii^2), to check.
+    pivots: [T; 6],
+    /// X in blocks of [`BLOCK`] columns (zero beyond n).
+    x: Vec<[[T; BLOCK]; 6]>,
+    /// Jh*, k x n.
+    jh: Vec<T>,
+    /// The LU factors of a square Jh*: multipliers below the diagonal, the
+    /// reciprocal pivots on it, U above (empty if Jh* is not square).
+    lu: Vec<T>,
+    /// The row swapped with row j at elimination step j, `T::LANES` per step.
+    swaps: Vec<usize>,
+}
+
+/// Per value of a [`Reduction`]: whether Hb was not positive definite, and
+/// whether a square Jh* had a zero or non-finite pivot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Failures {
+    /// Hb = L L^T failed.
+    pub base_inertia: bool,
+    /// The elimination of Jh* met a zero or non-finite pivot.
+    pub elimination: bool,
+}
+
+impl<T: Real> Reduction<T> {
+    /// Buffers for the task `rows` of each arm, whose `joints` index q;
+    /// `n` joints in all.
+    pub fn new(rows: Vec<Range<usize>>, joints: Vec<Range<usize>>, n: usize) -> Self {
+        let k = rows.last().map_or(0, |r| r.end);
+        let zero = T::splat(0.0);
+        Reduction {
+            rows,
+            joints,
+            l: [[zero; 6]; 6],
+            inv_diag: [zero; 6],
+            pivots: [zero; 6],
+            x: vec![[[zero; BLOCK]; 6]; n.div_ceil(BLOCK)],
+            jh: vec![zero; k * n],
+            lu: if k == n { vec![zero; k * k] } else { Vec::new() },
+            swaps: vec![0; if k == n { n * T::LANES } else { 0 }],
+        }
+    }
+
+    /// Buffers of the same task layout as `other`'s.
+    pub fn like<U: Real>(other: &Reduction<U>) -> Self {
+        Self::new(other.rows.clone(), other.joints.clone(), other.joint_count())
+    }
+
+    /// Whether `other` has the same task layout.
+    pub fn same_layout<U: Real>(&self, other: &Reduction<U>) -> bool {
+        self.rows == other.rows && self.joints == other.joints
+    }
+
+    /// Task rows k.
+    pub fn task_rows(&self) -> usize {
+        self.rows.last().map_or(0, |r| r.end)
+    }
+
+    /// Joints n.
+    pub fn joint_count(&self) -> usize {
+        self.joints.last().map_or(0, |j| j.end)
+    }
+
+    /// Task rows of each arm.
+    pub fn rows(&self) -> &[Range<usize>] {
+        &self.rows
+    }
+
+    /// Jh*, row-major k x n.
+    pub fn jh(&self) -> &[T] {
+        &self.jh
+    }
+
+    /// Jh*, to set in tests.
+    #[cfg(test)]
+    pub(crate) fn jh_mut(&mut self) -> &mut [T] {
+        &mut self.jh
+    }
+
+    /// X in blocks of [`BLOCK`] columns.
+    pub fn x(&self) -> &[[[T; BLOCK]; 6]] {
+        &self.x
+    }
+
+    /// Evaluates everything from M (`m`, column-major) and each arm's Jb and
+    /// Jm (`jacobians`, column-major).
+    pub fn compute<'j>(&mut self, m: &[T], jacobians: impl Iterator<Item = (&'j [T], &'j [T])>)
+    where
+        T: 'j,
+    {
+        let nv = 6 + self.joint_count();
+        self.factor_base(m, nv);
+        for (xb, cols) in self.x.iter_mut().zip(m[6 * nv..].chunks(BLOCK * nv)) {
+            *xb = [[T::splat(0.0); BLOCK]; 6];
+            for (w, col) in cols.chunks_exact(nv).enumerate() {
+                for (row, v) in xb.iter_mut().zip(col) {
+                    row[w] = *v;
+                }
+            }
+        }
+        let (l, inv_diag) = (&self.l, &self.inv_diag);
+        for xb in &mut self.x {
+            solve_block(l, inv_diag, xb);
+        }
+        self.form_jh(jacobians);
+        if !self.lu.is_empty() {
+            self.lu.copy_from_slice(&self.jh);
+            let n = self.joint_count();
+            factor_lu(&mut self.lu, n, &mut self.swaps);
+        }
+    }
+
+    /// Hb = L L^T (only the lower triangle of Hb is read).
+    fn factor_base(&mut self, m: &[T], nv: usize) {
+        for i in 0..6 {
+            for j in 0..=i {
+                let mut s = m[i + nv * j];
+                for c in 0..j {
+                    s = s - self.l[i][c] * self.l[j][c];
+                }
+                if i == j {
+                    self.pivots[i] = s;
+                    self.l[i][i] = s.sqrt();
+                    self.inv_diag[i] = T::splat(1.0) / self.l[i][i];
+                } else {
+                    self.l[i][j] = s * self.inv_diag[j];
+                }
+            }
+        }
+    }
+
+    /// Jh* = Jm - Jb X, Jb X by the form of Jb ([`base_to_tip`]).
+    fn form_jh<'j>(&mut self, jacobians: impl Iterator<Item = (&'j [T], &'j [T])>)
+    where
+        T: 'j,
+    {
+        let n = self.joint_count();
+        for ((jb, jm), (rows, cols)) in jacobians.zip(self.rows.iter().zip(&self.joints)) {
+            let p = tip_position(jb);
+            for (b, xb) in self.x.iter().enumerate() {
+                let jb_x = base_to_tip(xb, &p);
+                for (i, row) in rows.clone().enumerate() {
+                    let out = &mut self.jh[row * n + BLOCK * b..row * n + (BLOCK * (b + 1)).min(n)];
+                    out.iter_mut().zip(&jb_x[i]).for_each(|(h, v)| *h = -*v);
+                }
+            }
+            for (i, row) in rows.clone().enumerate() {
+                let jh = &mut self.jh[row * n..(row + 1) * n];
+                for (h, c) in jh[cols.clone()].iter_mut().zip(0..) {
+                    *h = *h + jm[i + 6 * c];
+                }
+            }
+        }
+    }
+
+    /// What failed, lane `l`.
+    pub fn failures(&self, l: usize) -> Failures {
+        let definite = |s: f64| s > 0.0 && s.is_finite();
+        let base_inertia = (0..6).any(|i| !definite(T::lane(&self.pivots, i, l)));
+        let n = self.joint_count();
+        let elimination = !self.lu.is_empty()
+            && (0..n).any(|j| {
+                let inv = T::lane(&self.lu, j * n + j, l);
+                !(inv.is_finite() && inv != 0.0)
+            });
+        Failures {
+            base_inertia,
+            elimination,
+        }
+    }
+
+    /// Hb^-1 b in place.
+    pub fn solve_base(&self, b: &mut [T; 6]) {
+        let mut block = b.map(|v| [v]);
+        solve_block(&self.l, &self.inv_diag, &mut block);
+        *b = block.map(|[v]| v);
+    }
+
+    /// Jb b = [b_v + b_w x p; b_w] for an arm's Jb `jb` (column-major).
+    pub fn base_to_tip(jb: &[T], b: &[T; 6]) -> [T; 6] {
+        base_to_tip(&b.map(|v| [v]), &tip_position(jb)).map(|[v]| v)
+    }
+
+    /// Solves Jh* x = r in place with the LU factors (square Jh* only;
+    /// lane `l`'s swaps).
+    pub fn solve_task(&self, r: &mut [T], l: usize) {
+        let n = self.joint_count();
+        let lu = &self.lu;
+        for j in 0..n {
+            r.swap(j, self.swaps[j * T::LANES + l]);
+        }
+        for i in 1..n {
+            r[i] = r[i] - dot(&lu[i * n..i * n + i], &r[..i]);
+        }
+        for i in (0..n).rev() {
+            let row = &lu[i * n..(i + 1) * n];
+            r[i] = (r[i] - dot(&row[i + 1..], &r[i + 1..])) * row[i];
+        }
+    }
+}
+
+impl Reduction<f64> {
+    /// Lane `l` of `lanes`, which must have the same layout.
+    pub fn copy_lane<const N: usize>(&mut self, lanes: &Reduction<Lanes<N>>, l: usize)
+    where
+        LaneCount<N>: SupportedLaneCount,
+    {
+        debug_assert!(self.same_layout(lanes));
+        for (d, s) in self.l.iter_mut().zip(&lanes.l) {
+            copy(s, l, d);
+        }
+        copy(&lanes.inv_diag, l, &mut self.inv_diag);
+        copy(&lanes.pivots, l, &mut self.pivots);
+        for (d, s) in self.x.iter_mut().zip(&lanes.x) {
+            for (d, s) in d.iter_mut().zip(s) {
+                copy(s, l, d);
+            }
+        }
+        copy(&lanes.jh, l, &mut self.jh);
+        copy(&lanes.lu, l, &mut self.lu);
+        for (d, s) in self.swaps.iter_mut().zip(lanes.swaps.chunks_exact(N)) {
+            *d = s[l];
+        }
+    }
+}
+
+/// A reduction on lanes, whose lanes controllers copy out
+/// ([`JointController::supply_reduction`](super::JointController::supply_reduction)).
+pub trait LaneReduction {
+    /// Writes lane `lane` into `dst`, which must have the same layout.
+    fn copy_lane_into(&self, dst: &mut Reduction<f64>, lane: usize);
+}
+
+impl<const N: usize> LaneReduction for Reduction<Lanes<N>>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    fn copy_lane_into(&self, dst: &mut Reduction<f64>, lane: usize) {
+        dst.copy_lane(self, lane);
+    }
+}
+
+/// `dst[i]` = lane `l` of `src[i]`.
+fn copy<const N: usize>(src: &[Lanes<N>], l: usize, dst: &mut [f64])
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    for (d, s) in dst.iter_mut().zip(as_arrays(src)) {
+        *d = s[l];
+    }
+}
+
+/// a . b in four interleaved partial sums (as `linalg::dot`).
+#[inline]
+fn dot<T: Real>(a: &[T], b: &[T]) -> T {
+    let n = a.len().min(b.len());
+    let zero = T::splat(0.0);
+    let mut acc = [zero; 4];
+    let (ac, bc) = (a[..n].chunks_exact(4), b[..n].chunks_exact(4));
+    let mut tail = zero;
+    for (x, y) in ac.remainder().iter().zip(bc.remainder()) {
+        tail = tail + *x * *y;
+    }
+    for (x, y) in ac.zip(bc) {
+        for i in 0..4 {
+            acc[i] = acc[i] + x[i] * y[i];
+        }
+    }
+    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
+}
+
+/// Solves Hb X = B in place for `W` columns (`b[i]` holds row i of B), with
+/// Hb = L L^T.
+#[inline]
+fn solve_block<T: Real, const W: usize>(l: &[[T; 6]; 6], inv_diag: &[T; 6], b: &mut [[T; W]; 6]) {
+    for i in 0..6 {
+        for j in 0..i {
+            let (bj, lij) = (b[j], l[i][j]);
+            b[i].iter_mut().zip(bj).for_each(|(v, w)| *v = *v - lij * w);
+        }
+        b[i].iter_mut().for_each(|v| *v = *v * inv_diag[i]);
+    }
+    for i in (0..6).rev() {
+        for j in i + 1..6 {
+            let (bj, lji) = (b[j], l[j][i]);
+            b[i].iter_mut().zip(bj).for_each(|(v, w)| *v = *v - lji * w);
+        }
+        b[i].iter_mut().for_each(|v| *v = *v * inv_diag[i]);
+    }
+}
+
+/// The tip position p read off Jb = [1, -[p]x; 0, 1] (column-major), as
+/// [`TipJacobian::tip_position`](crate::dynamics::TipJacobian::tip_position).
+#[inline]
+fn tip_position<T: Real>(jb: &[T]) -> [T; 3] {
+    [jb[1 + 6 * 5], jb[2 + 6 * 3], jb[6 * 4]]
+}
+
+/// Jb X = [X_v + X_w x p; X_w] for `W` columns X = [X_v; X_w] of base
+/// motion and the tip position p.
+#[inline]
+fn base_to_tip<T: Real, const W: usize>(x: &[[T; W]; 6], p: &[T; 3]) -> [[T; W]; 6] {
+    let mut out = *x;
+    for (i, j, k) in [(0, 1, 2), (1, 2, 0), (2, 0, 1)] {
+        for c in 0..W {
+            out[i][c] = x[i][c] + (x[3 + j][c] * p[k] - x[3 + k][c] * p[j]);
+        }
+    }
+    out
+}
+
+/// LU factors of the row-major n x n `a` in place by Gaussian elimination
+/// with partial pivoting (per lane: the first row of largest magnitude),
+/// the reciprocal pivots on the diagonal; `swaps[j * T::LANES + l]` is the
+/// row lane `l` swapped with row j at step j (whole rows: P A = L U). A zero or non-finite pivot is left in
+/// place (its reciprocal is not finite, [`Reduction::failures`]).
+fn factor_lu<T: Real>(a: &mut [T], n: usize, swaps: &mut [usize]) {
+    for j in 0..n {
+        for l in 0..T::LANES {
+            let mut pivot = j;
+            let mut best = T::lane(a, j * n + j, l).abs();
+            for i in j + 1..n {
+                let v = T::lane(a, i * n + j, l).abs();
+                pivot = if v > best { i } else { pivot };
+                best = best.max(v);
+            }
+            swaps[j * T::LANES + l] = pivot;
+            if pivot != j {
+                // Whole rows, multipliers included: P A = L U.
+                for c in 0..n {
+                    let upper = *T::lane_mut(a, j * n + c, l);
+                    let lower = std::mem::replace(T::lane_mut(a, pivot * n + c, l), upper);
+                    *T::lane_mut(a, j * n + c, l) = lower;
+                }
+            }
+        }
+        let inv = T::splat(1.0) / a[j * n + j];
+        a[j * n + j] = inv;
+        let (upper, lower) = a.split_at_mut((j + 1) * n);
+        let rj = &upper[j * n..];
+        for ri in lower.chunks_exact_mut(n) {
+            let m = ri[j] * inv;
+            ri[j] = m;
+            for (v, u) in ri[j + 1..].iter_mut().zip(&rj[j + 1..]) {
+                *v = *v - m * *u;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{DMatrix, DVector};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+
+    /// Two arms of six joints, full tasks: Jh* is 12 x 12.
+    fn layout<T: Real>() -> Reduction<T> {
+        Reduction::new(vec![0..6, 6..12], vec![0..6, 6..12], 12)
+    }
+
+    /// Jb and Jm of one arm, column-major.
+    type Jacobian = (Vec<f64>, Vec<f64>);
+
+    /// A random SPD M (18 x 18) and Jacobians of the form of Jb.
+    fn inputs(rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<Jacobian>) {
+        let a = DMatrix::from_fn(18, 18, |_, _| rng.random_range(-1.0..1.0));
+        let m = &a * a.transpose() + DMatrix::identity(18, 18) * 0.5;
+        let jacobians = (0..2)
+            .map(|_| {
+                let p: [f64; 3] = std::array::from_fn(|_| rng.random_range(-2.0..2.0));
+                let mut jb = vec![0.0; 36];
+                for c in 0..6 {
+                    jb[c + 6 * c] = 1.0;
+                }
+                let skew = [[0.0, p[2], -p[1]], [-p[2], 0.0, p[0]], [p[1], -p[0], 0.0]];
+                for (r, row) in skew.iter().enumerate() {
+                    for (c, v) in row.iter().enumerate() {
+                        jb[r + 6 * (3 + c)] = *v;
+                    }
+                }
+                let jm = (0..36).map(|_| rng.random_range(-1.0..1.0)).collect();
+                (jb, jm)
+            })
+            .collect();
+        (m.as_slice().to_vec(), jacobians)
+    }
+
+    fn computed(m: &[f64], jacobians: &[Jacobian]) -> Reduction<f64> {
+        let mut r = layout::<f64>();
+        r.compute(m, jacobians.iter().map(|(b, j)| (b.as_slice(), j.as_slice())));
+        r
+    }
+
+    #[test]
+    fn the_reduction_is_the_schur_complement_and_its_solve_inverts_jh() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let (m, jacobians) = inputs(&mut rng);
+        let r = computed(&m, &jacobians);
+        assert_eq!(r.failures(0), Failures::default());
+        let mm = DMatrix::from_column_slice(18, 18, &m);
+        let x = mm
+            .view((0, 0), (6, 6))
+            .cholesky()
+            .unwrap()
+            .solve(&mm.view((0, 6), (6, 12)).into_owned());
+        let mut jh = DMatrix::zeros(12, 12);
+        for (a, (jb, jm)) in jacobians.iter().enumerate() {
+            let jb = DMatrix::from_column_slice(6, 6, jb);
+            let jm = DMatrix::from_column_slice(6, 6, jm);
+            jh.view_mut((6 * a, 6 * a), (6, 6)).copy_from(&jm);
+            let jbx = &jb * &x;
+            let rows = jh.rows(6 * a, 6) - jbx;
+            jh.rows_mut(6 * a, 6).copy_from(&rows);
+        }
+        let got = DMatrix::from_row_slice(12, 12, r.jh());
+        assert!((&got - &jh).amax() < 1e-12 * jh.amax(), "Jh* differs");
+        let want = DVector::from_fn(12, |i, _| i as f64 - 5.5);
+        let mut b = (&jh * &want).as_slice().to_vec();
+        r.solve_task(&mut b, 0);
+        assert!(b.iter().zip(want.iter()).all(|(b, w)| (b - w).abs() < 1e-9), "{b:?}");
+    }
+
+    #[test]
+    fn failures_are_reported_per_lane() {
+        let mut rng = ChaCha8Rng::seed_from_u64(6);
+        let (mut m, jacobians) = inputs(&mut rng);
+        m[0] = -1.0;
+        assert!(computed(&m, &jacobians).failures(0).base_inertia);
+        // Hbm = 0 decouples the base (X = 0, Jh* = blockdiag(Jm)); a zero
+        // column of arm 0's Jm makes Jh* exactly singular.
+        let (mut m, mut jacobians) = inputs(&mut rng);
+        for c in 6..18 {
+            for i in 0..6 {
+                m[i + 18 * c] = 0.0;
+                m[c + 18 * i] = 0.0;
+            }
+        }
+        jacobians[0].1[6..12].fill(0.0);
+        let r = computed(&m, &jacobians);
+        let f = r.failures(0);
+        assert!(!f.base_inertia && f.elimination, "{f:?}");
+    }
+
+    #[test]
+    fn the_elimination_pivots_past_a_zero_diagonal() {
+        let a = [0.0, 2.0, 1.0, 1.0, 0.0, 3.0, 4.0, 1.0, 0.0];
+        let x = [1.0, -2.0, 0.5];
+        let mut b: Vec<f64> = (0..3).map(|i| (0..3).map(|j| a[3 * i + j] * x[j]).sum()).collect();
+        let one_arm = || std::iter::once(0..3).collect::<Vec<_>>();
+        let mut r = Reduction::<f64>::new(one_arm(), one_arm(), 3);
+        r.lu.copy_from_slice(&a);
+        factor_lu(&mut r.lu, 3, &mut r.swaps);
+        assert_eq!(r.swaps[0], 2);
+        r.solve_task(&mut b, 0);
+        assert!(b.iter().zip(x).all(|(b, x)| (b - x).abs() < 1e-14), "{b:?}");
+    }
+
+    /// Lane `l` of lanes built from per-lane inputs.
+    fn pack<const N: usize>(values: &[Vec<f64>]) -> Vec<Lanes<N>>
+    where
+        LaneCount<N>: SupportedLaneCount,
+    {
+        (0..values[0].len()).map(|i| Lanes::from_fn(|l| values[l][i])).collect()
+    }
+
+    fn lanes_equal_the_scalar_reduction<const N: usize>()
+    where
+        LaneCount<N>: SupportedLaneCount,
+    {
+        let mut rng = ChaCha8Rng::seed_from_u64(N as u64);
+        let states: Vec<_> = (0..N).map(|_| inputs(&mut rng)).collect();
+        let mut states = states;
+        // A lane whose Hb is not positive definite, and one with a dominant
+        // first entry of Jh* (other swaps than its neighbours').
+        states[1].0[0] = -2.0;
+        states[2].1[0].1[0] = 50.0;
+        let m = pack::<N>(&states.iter().map(|s| s.0.clone()).collect::<Vec<_>>());
+        let jac: Vec<(Vec<Lanes<N>>, Vec<Lanes<N>>)> = (0..2)
+            .map(|a| {
+                let jb = pack::<N>(&states.iter().map(|s| s.1[a].0.clone()).collect::<Vec<_>>());
+                let jm = pack::<N>(&states.iter().map(|s| s.1[a].1.clone()).collect::<Vec<_>>());
+                (jb, jm)
+            })
+            .collect();
+        let mut lanes = layout::<Lanes<N>>();
+        lanes.compute(&m, jac.iter().map(|(b, j)| (b.as_slice(), j.as_slice())));
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for (l, (m, jacobians)) in states.iter().enumerate() {
+            let want = computed(m, jacobians);
+            let mut got = layout::<f64>();
+            got.copy_lane(&lanes, l);
+            assert_eq!(bits(got.jh()), bits(want.jh()), "Jh*, lane {l}");
+            assert_eq!(bits(&got.lu), bits(&want.lu), "LU, lane {l}");
+            assert_eq!(got.swaps, want.swaps, "swaps, lane {l}");
+            assert_eq!(got.failures(0), want.failures(0), "lane {l}");
+            let x = |r: &Reduction<f64>| {
+                r.x()
+                    .iter()
+                    .flatten()
+                    .flatten()
+                    .map(|v| v.to_bits())
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(x(&got), x(&want), "X, lane {l}");
+            let mut b = [0.3, -1.0, 2.0, 0.1, 0.5, -0.7];
+            let mut c = b;
+            got.solve_base(&mut b);
+            want.solve_base(&mut c);
+            assert_eq!(bits(&b), bits(&c), "Hb^-1 b, lane {l}");
+        }
+        assert!(layout::<f64>().same_layout(&lanes));
+    }
+
+    #[test]
+    fn every_lane_equals_the_scalar_reduction_bit_for_bit() {
+        lanes_equal_the_scalar_reduction::<4>();
+        lanes_equal_the_scalar_reduction::<8>();
+    }
+}
