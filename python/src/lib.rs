@@ -407,7 +407,15 @@ fn monte_carlo<'py>(
     let done = interruptible(py, |stop| study_cli::run_study(&args, &StopFlag(stop)))?.map_err(py_err)?;
     if out.is_some() {
         let title = study_cli::plot_title(&done.meta.scenario);
-        study_cli::finish_outputs(&done.dir, &title, &done.columns, &done.rows, &done.summary).map_err(py_err)?;
+        study_cli::finish_outputs(
+            &done.dir,
+            &title,
+            &done.columns,
+            &done.rows,
+            &done.summary,
+            done.threads,
+        )
+        .map_err(py_err)?;
     }
     // Python's parser reads the numbers back exactly (serde_json's default one may be 1 ulp off).
     let summary = py.import("json")?.call_method1("loads", (done.summary.to_json(),))?;
