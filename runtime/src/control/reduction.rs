@@ -31,11 +31,12 @@ pub trait Real:
     /// The square root of every lane.
     fn sqrt(self) -> Self;
 
-    /// The lanes of a slice, read in place: `lanes(v)[i][l]` is lane `l` of `v[i]`.
-    fn lane(values: &[Self], i: usize, l: usize) -> f64;
+    /// The lanes of a slice in place: lane `l` of `values[i]` is at
+    /// `i * LANES + l`.
+    fn flat(values: &[Self]) -> &[f64];
 
-    /// Lane `l` of `values[i]`, to write.
-    fn lane_mut(values: &mut [Self], i: usize, l: usize) -> &mut f64;
+    /// [`flat`](Self::flat), to write.
+    fn flat_mut(values: &mut [Self]) -> &mut [f64];
 }
 
 impl Real for f64 {
@@ -52,13 +53,13 @@ impl Real for f64 {
     }
 
     #[inline(always)]
-    fn lane(values: &[f64], i: usize, _: usize) -> f64 {
-        values[i]
+    fn flat(values: &[f64]) -> &[f64] {
+        values
     }
 
     #[inline(always)]
-    fn lane_mut(values: &mut [f64], i: usize, _: usize) -> &mut f64 {
-        &mut values[i]
+    fn flat_mut(values: &mut [f64]) -> &mut [f64] {
+        values
     }
 }
 
@@ -79,13 +80,13 @@ where
     }
 
     #[inline(always)]
-    fn lane(values: &[Self], i: usize, l: usize) -> f64 {
-        as_arrays(values)[i][l]
+    fn flat(values: &[Self]) -> &[f64] {
+        as_arrays(values).as_flattened()
     }
 
     #[inline(always)]
-    fn lane_mut(values: &mut [Self], i: usize, l: usize) -> &mut f64 {
-        &mut as_arrays_mut(values)[i][l]
+    fn flat_mut(values: &mut [Self]) -> &mut [f64] {
+        as_arrays_mut(values).as_flattened_mut()
     }
 }
 
@@ -239,10 +240,10 @@ impl<T: Real> Reduction<T> {
         for ((jb, jm), (rows, cols)) in jacobians.zip(self.rows.iter().zip(&self.joints)) {
             let p = tip_position(jb);
             for (b, xb) in self.x.iter().enumerate() {
-                let jb_x = base_to_tip(xb, &p);
                 for (i, row) in rows.clone().enumerate() {
                     let out = &mut self.jh[row * n + BLOCK * b..row * n + (BLOCK * (b + 1)).min(n)];
-                    out.iter_mut().zip(&jb_x[i]).for_each(|(h, v)| *h = -*v);
+                    let jb_x = base_to_tip_row(xb, &p, i);
+                    out.iter_mut().zip(&jb_x).for_each(|(h, v)| *h = -*v);
                 }
             }
             for (i, row) in rows.clone().enumerate() {
@@ -257,11 +258,12 @@ impl<T: Real> Reduction<T> {
     /// What failed, lane `l`.
     pub fn failures(&self, l: usize) -> Failures {
         let definite = |s: f64| s > 0.0 && s.is_finite();
-        let base_inertia = (0..6).any(|i| !definite(T::lane(&self.pivots, i, l)));
+        let lane = |v: &[T], i: usize| T::flat(v)[i * T::LANES + l];
+        let base_inertia = (0..6).any(|i| !definite(lane(&self.pivots, i)));
         let n = self.joint_count();
         let elimination = !self.lu.is_empty()
             && (0..n).any(|j| {
-                let inv = T::lane(&self.lu, j * n + j, l);
+                let inv = lane(&self.lu, j * n + j);
                 !(inv.is_finite() && inv != 0.0)
             });
         Failures {
@@ -289,9 +291,10 @@ impl<T: Real> Reduction<T> {
         let lu = &self.lu;
         for j in 0..n {
             r.swap(j, self.swaps[j * T::LANES + l]);
-        }
-        for i in 1..n {
-            r[i] = r[i] - dot(&lu[i * n..i * n + i], &r[..i]);
+            let rj = r[j];
+            for (ri, row) in r[j + 1..].iter_mut().zip(lu[(j + 1) * n..].chunks_exact(n)) {
+                *ri = *ri - row[j] * rj;
+            }
         }
         for i in (0..n).rev() {
             let row = &lu[i * n..(i + 1) * n];
@@ -402,36 +405,49 @@ fn tip_position<T: Real>(jb: &[T]) -> [T; 3] {
 #[inline]
 fn base_to_tip<T: Real, const W: usize>(x: &[[T; W]; 6], p: &[T; 3]) -> [[T; W]; 6] {
     let mut out = *x;
-    for (i, j, k) in [(0, 1, 2), (1, 2, 0), (2, 0, 1)] {
-        for c in 0..W {
-            out[i][c] = x[i][c] + (x[3 + j][c] * p[k] - x[3 + k][c] * p[j]);
-        }
+    for (i, out) in out.iter_mut().enumerate().take(3) {
+        *out = base_to_tip_row(x, p, i);
     }
     out
+}
+
+/// Row `i` of [`base_to_tip`].
+#[inline]
+fn base_to_tip_row<T: Real, const W: usize>(x: &[[T; W]; 6], p: &[T; 3], i: usize) -> [T; W] {
+    let mut row = x[i];
+    if i < 3 {
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        for (c, v) in row.iter_mut().enumerate() {
+            *v = *v + (x[3 + j][c] * p[k] - x[3 + k][c] * p[j]);
+        }
+    }
+    row
 }
 
 /// LU factors of the row-major n x n `a` in place by Gaussian elimination
 /// with partial pivoting (per lane: the first row of largest magnitude),
 /// the reciprocal pivots on the diagonal; `swaps[j * T::LANES + l]` is the
-/// row lane `l` swapped with row j at step j (whole rows: P A = L U). A zero or non-finite pivot is left in
+/// row lane `l` swapped with row j at step j, in columns j.. only. A zero or non-finite pivot is left in
 /// place (its reciprocal is not finite, [`Reduction::failures`]).
 fn factor_lu<T: Real>(a: &mut [T], n: usize, swaps: &mut [usize]) {
+    let lanes = T::LANES;
     for j in 0..n {
-        for l in 0..T::LANES {
+        let flat = T::flat_mut(a);
+        for l in 0..lanes {
+            let at = |i: usize, c: usize| (i * n + c) * lanes + l;
             let mut pivot = j;
-            let mut best = T::lane(a, j * n + j, l).abs();
+            let mut best = flat[at(j, j)].abs();
             for i in j + 1..n {
-                let v = T::lane(a, i * n + j, l).abs();
+                let v = flat[at(i, j)].abs();
                 pivot = if v > best { i } else { pivot };
                 best = best.max(v);
             }
-            swaps[j * T::LANES + l] = pivot;
+            swaps[j * lanes + l] = pivot;
             if pivot != j {
-                // Whole rows, multipliers included: P A = L U.
-                for c in 0..n {
-                    let upper = *T::lane_mut(a, j * n + c, l);
-                    let lower = std::mem::replace(T::lane_mut(a, pivot * n + c, l), upper);
-                    *T::lane_mut(a, j * n + c, l) = lower;
+                // Columns j.. only: each step's multipliers stay in the rows
+                // they were made in (the solve applies swap j, then step j).
+                for c in j..n {
+                    flat.swap(at(j, c), at(pivot, c));
                 }
             }
         }
