@@ -291,10 +291,9 @@ impl<T: Real> Reduction<T> {
         let lu = &self.lu;
         for j in 0..n {
             r.swap(j, self.swaps[j * T::LANES + l]);
-            let rj = r[j];
-            for (ri, row) in r[j + 1..].iter_mut().zip(lu[(j + 1) * n..].chunks_exact(n)) {
-                *ri = *ri - row[j] * rj;
-            }
+        }
+        for i in 1..n {
+            r[i] = r[i] - dot(&lu[i * n..i * n + i], &r[..i]);
         }
         for i in (0..n).rev() {
             let row = &lu[i * n..(i + 1) * n];
@@ -427,7 +426,7 @@ fn base_to_tip_row<T: Real, const W: usize>(x: &[[T; W]; 6], p: &[T; 3], i: usiz
 /// LU factors of the row-major n x n `a` in place by Gaussian elimination
 /// with partial pivoting (per lane: the first row of largest magnitude),
 /// the reciprocal pivots on the diagonal; `swaps[j * T::LANES + l]` is the
-/// row lane `l` swapped with row j at step j, in columns j.. only. A zero or non-finite pivot is left in
+/// row lane `l` swapped with row j at step j (whole rows: P A = L U). A zero or non-finite pivot is left in
 /// place (its reciprocal is not finite, [`Reduction::failures`]).
 fn factor_lu<T: Real>(a: &mut [T], n: usize, swaps: &mut [usize]) {
     let lanes = T::LANES;
@@ -444,9 +443,8 @@ fn factor_lu<T: Real>(a: &mut [T], n: usize, swaps: &mut [usize]) {
             }
             swaps[j * lanes + l] = pivot;
             if pivot != j {
-                // Columns j.. only: each step's multipliers stay in the rows
-                // they were made in (the solve applies swap j, then step j).
-                for c in j..n {
+                // Whole rows, multipliers included: P A = L U.
+                for c in 0..n {
                     flat.swap(at(j, c), at(pivot, c));
                 }
             }
