@@ -251,23 +251,31 @@ fn replay_line(p: &study::SampledParameters) -> String {
 
 /// Writes `state.csv`, `timeseries.csv`, `summary.json` (a capture), the
 /// figures and, with `replay`, `replay.html` of a finished run into `dir`;
-/// returns the files written.
+/// returns the files written. The figures are drawn on a second thread
+/// while the tables and the replay are written.
 pub fn write_outputs(dir: &Path, scenario: &Scenario, f: &Finished, replay: bool) -> Result<Vec<PathBuf>, CliError> {
-    let io = |p: &Path, e: std::io::Error| CliError::Failure(format!("{}: {e}", p.display()));
     let (state_table, timeseries) = f.tables(scenario);
-    let state = dir.join("state.csv");
-    state_table.write_csv(&state).map_err(|e| io(&state, e))?;
-    let series = dir.join("timeseries.csv");
-    timeseries.write_csv(&series).map_err(|e| io(&series, e))?;
-    let mut files = vec![state, series];
-    if let Some(report) = &f.capture {
-        let path = dir.join("summary.json");
-        let text = serde_json::to_string_pretty(&report.to_json()).map_err(|e| CliError::Failure(e.to_string()))?;
-        std::fs::write(&path, text + "\n").map_err(|e| io(&path, e))?;
-        files.push(path);
-    }
+    let arms = arm_joints(scenario);
+    let figures =
+        || figures::draw_all(dir, &scenario.name, &timeseries, &arms).map_err(|e| CliError::Failure(e.to_string()));
+    let (written, figures) = std::thread::scope(|scope| {
+        let figures = scope.spawn(figures);
+        let written = write_files(dir, scenario, f, [&state_table, &timeseries], replay);
+        let figures = figures
+            .join()
+            .unwrap_or_else(|_| Err(CliError::Failure("drawing the figures panicked".into())));
+        (written, figures)
+    });
+    let (mut files, replay) = written?;
+    files.extend(figures?);
+    files.extend(replay);
+    Ok(files)
+}
+
+/// The first joint (1-based) and joint count of each arm, for the figures.
+fn arm_joints(scenario: &Scenario) -> Vec<ArmJoints> {
     let mut first = 1;
-    let arms: Vec<ArmJoints> = scenario
+    scenario
         .robot
         .arms
         .iter()
@@ -279,17 +287,40 @@ pub fn write_outputs(dir: &Path, scenario: &Scenario, f: &Finished, replay: bool
             first += a.links.len();
             j
         })
-        .collect();
-    files.extend(
-        figures::draw_all(dir, &scenario.name, &timeseries, &arms).map_err(|e| CliError::Failure(e.to_string()))?,
-    );
+        .collect()
+}
+
+/// The text outputs of [`write_outputs`]: the two tables, `summary.json`
+/// (a capture), and the replay page with `replay` (returned apart, since it
+/// is listed after the figures).
+fn write_files(
+    dir: &Path,
+    scenario: &Scenario,
+    f: &Finished,
+    [state_table, timeseries]: [&Table; 2],
+    replay: bool,
+) -> Result<(Vec<PathBuf>, Option<PathBuf>), CliError> {
+    let io = |p: &Path, e: std::io::Error| CliError::Failure(format!("{}: {e}", p.display()));
+    let state = dir.join("state.csv");
+    state_table.write_csv(&state).map_err(|e| io(&state, e))?;
+    let series = dir.join("timeseries.csv");
+    timeseries.write_csv(&series).map_err(|e| io(&series, e))?;
+    let mut files = vec![state, series];
+    if let Some(report) = &f.capture {
+        let path = dir.join("summary.json");
+        let text = serde_json::to_string_pretty(&report.to_json()).map_err(|e| CliError::Failure(e.to_string()))?;
+        std::fs::write(&path, text + "\n").map_err(|e| io(&path, e))?;
+        files.push(path);
+    }
     let rec = &f.recorder;
-    if replay && !rec.is_empty() {
+    let page = if replay && !rec.is_empty() {
         let grasp = f.capture.as_ref().and_then(|r| r.time_to_grasp_s);
         let page = Replay::new(scenario, rec, &f.handles, grasp);
-        files.push(page.write(dir).map_err(|e| io(&dir.join("replay.html"), e))?);
-    }
-    Ok(files)
+        Some(page.write(dir).map_err(|e| io(&dir.join("replay.html"), e))?)
+    } else {
+        None
+    };
+    Ok((files, page))
 }
 
 /// `[a, b, c]` with `digits` significant decimals.
