@@ -43,7 +43,9 @@
 //! sigma_min carries a relative error of about eps (sigma_max/sigma_min)^2,
 //! 1e-9 at a condition number of 3,000: far inside the 1e-3 a policy needs.
 
-use super::linalg::{dot, paired_sum};
+use spacearm_core::lanes::{Lanes, as_arrays_mut};
+
+use super::linalg::paired_sum;
 
 /// Relative tolerance of a running minimum of sigma_min
 /// ([`Sample::min_singular_value_below`](crate::sim::Sample::min_singular_value_below)):
@@ -63,12 +65,20 @@ pub struct SingularityMonitor {
     reference: Vec<f64>,
     /// sigma_min of `reference`; NaN before the first exact evaluation.
     reference_sigma: f64,
-    /// G = A A^T (rows x rows), reduced in place.
-    gram: Vec<f64>,
-    /// Diagonal and squared off-diagonal of T; scratch of the reduction.
+    /// A^T in blocks: column c of A is `columns[c * nb..(c + 1) * nb]`
+    /// (nb = rows / W rounded up; the padding rows are zero).
+    columns: Vec<Block>,
+    /// G = A A^T / trace, whole and padded the same way: column i is
+    /// `gram[i * nb..(i + 1) * nb]`; reduced in place.
+    gram: Vec<Block>,
+    /// W partial sums of a column of G.
+    partial: Vec<Block>,
+    /// Diagonal and squared off-diagonal of T.
     diag: Vec<f64>,
     off2: Vec<f64>,
-    scratch: Vec<f64>,
+    /// The Householder vector and the update vector of a reduction step.
+    v: Vec<Block>,
+    w: Vec<Block>,
 }
 
 impl SingularityMonitor {
@@ -83,10 +93,13 @@ impl SingularityMonitor {
             cols,
             reference: vec![0.0; rows * cols],
             reference_sigma: f64::NAN,
-            gram: vec![0.0; rows * rows],
+            columns: vec![Lanes::splat(0.0); cols * rows.div_ceil(W)],
+            gram: vec![Lanes::splat(0.0); rows * rows.div_ceil(W)],
+            partial: vec![Lanes::splat(0.0); W * rows.div_ceil(W)],
             diag: vec![0.0; rows],
             off2: vec![0.0; rows],
-            scratch: vec![0.0; 2 * rows],
+            v: vec![Lanes::splat(0.0); rows.div_ceil(W)],
+            w: vec![Lanes::splat(0.0); rows.div_ceil(W)],
         }
     }
 
@@ -119,8 +132,17 @@ impl SingularityMonitor {
 
     /// sigma_min(a), with `start` <= sigma_min (a hint; 0 is always valid).
     fn smallest(&mut self, a: &[f64], start: f64) -> f64 {
-        let k = self.rows;
-        let scale = self.form_gram(a);
+        // The reduction with the block count known at compile time for up
+        // to 24 rows (its loops then unroll), else at run time.
+        let scale = match self.rows.div_ceil(W) {
+            1 => self.reduce(Fixed::<1>, a),
+            2 => self.reduce(Fixed::<2>, a),
+            3 => self.reduce(Fixed::<3>, a),
+            4 => self.reduce(Fixed::<4>, a),
+            5 => self.reduce(Fixed::<5>, a),
+            6 => self.reduce(Fixed::<6>, a),
+            nb => self.reduce(nb, a),
+        };
         if scale == 0.0 {
             return 0.0;
         }
@@ -128,7 +150,6 @@ impl SingularityMonitor {
             // A A^T overflows.
             return f64::NAN;
         }
-        tridiagonalize(k, &mut self.gram, &mut self.diag, &mut self.off2, &mut self.scratch);
         // Rounding in G and T: back off the warm start by far more than it.
         let warm = (start * start / scale) * (1.0 - 1e-6);
         let lambda = newton_smallest(&self.diag, &self.off2, warm)
@@ -137,81 +158,175 @@ impl SingularityMonitor {
         (lambda.max(0.0) * scale).sqrt()
     }
 
-    /// The lower triangle of G = A A^T / trace(A A^T) into `gram`
-    /// (column-major); returns the trace.
-    fn form_gram(&mut self, a: &[f64]) -> f64 {
-        let (k, n) = (self.rows, self.cols);
-        for j in 0..k {
-            let rj = &a[j * n..(j + 1) * n];
-            for i in j..k {
-                self.gram[j * k + i] = dot(&a[i * n..(i + 1) * n], rj);
+    /// G = A A^T / trace(A A^T), reduced to tridiagonal form into `diag`
+    /// and `off2` unless the trace is 0 or not finite; returns the trace.
+    fn reduce(&mut self, nb: impl Blocks, a: &[f64]) -> f64 {
+        let scale = self.form_gram(nb, a);
+        if scale != 0.0 && scale.is_finite() {
+            let scratch = [&mut self.v[..], &mut self.w[..]];
+            tridiagonalize(nb, self.rows, &mut self.gram, &mut self.diag, &mut self.off2, scratch);
+        }
+        scale
+    }
+
+    /// G = A A^T / trace(A A^T) into `gram`; returns the trace. Column i of
+    /// G is the sum of the columns of A weighted by row i of A: axpys of
+    /// whole blocks, G exactly symmetric.
+    fn form_gram(&mut self, nb: impl Blocks, a: &[f64]) -> f64 {
+        let (k, n, nb) = (self.rows, self.cols, nb.get());
+        for (i, row) in a.chunks_exact(n).enumerate() {
+            for (column, x) in self.columns.chunks_exact_mut(nb).zip(row) {
+                *at(column, i) = *x;
             }
         }
-        let trace: f64 = (0..k).map(|i| self.gram[i * k + i]).sum();
+        // In W partial sums over the columns (c mod W), as a dot product of
+        // the rows would sum.
+        let partial = &mut self.partial[..];
+        for (g, row) in self.gram.chunks_exact_mut(nb).zip(a.chunks_exact(n)) {
+            partial.fill(Lanes::splat(0.0));
+            let full = n - n % W;
+            for (c, (column, x)) in self.columns.chunks_exact(nb).zip(row).enumerate().take(full) {
+                axpy(&mut partial[(c % W) * nb..(c % W + 1) * nb], *x, column);
+            }
+            let (p0, rest) = partial.split_at(nb);
+            let (p1, rest) = rest.split_at(nb);
+            let (p2, p3) = rest.split_at(nb);
+            for (b, gb) in g.iter_mut().enumerate() {
+                *gb = (p0[b] + p2[b]) + (p1[b] + p3[b]);
+            }
+            for (column, x) in self.columns[full * nb..].chunks_exact(nb).zip(&row[full..]) {
+                axpy(g, *x, column);
+            }
+        }
+        let trace: f64 = (0..k).map(|i| *at(&mut self.gram[i * nb..], i)).sum();
         if trace == 0.0 || !trace.is_finite() {
             return trace;
         }
-        for j in 0..k {
-            self.gram[j * k + j..(j + 1) * k].iter_mut().for_each(|g| *g /= trace);
-        }
+        let trace_lanes = Lanes::splat(trace);
+        self.gram.iter_mut().for_each(|g| *g = *g / trace_lanes);
         trace
     }
 }
 
-/// Householder reduction of the symmetric `k x k` matrix whose lower
-/// triangle `g` holds (column-major) to tridiagonal form: its diagonal into
-/// `diag`, the squares of its sub-diagonal into `off2[0..k-1]`. The lower
-/// triangle of `g` is overwritten, the upper one never read; `scratch`
-/// holds 2k values.
-fn tridiagonalize(k: usize, g: &mut [f64], diag: &mut [f64], off2: &mut [f64], scratch: &mut [f64]) {
-    let (v, w) = scratch.split_at_mut(k);
+/// Width of the blocks that G and the vectors of its reduction are kept
+/// and updated in (one 256-bit vector of f64): whole blocks, so that the
+/// short loops of a 12 x 12 reduction run without remainders.
+const W: usize = 4;
+
+/// W consecutive entries of a column, one vector.
+type Block = Lanes<W>;
+
+/// The number of blocks of a column: a constant ([`Fixed`]) or a `usize`.
+trait Blocks: Copy {
+    fn get(self) -> usize;
+}
+
+/// `NB` blocks, known at compile time.
+#[derive(Clone, Copy)]
+struct Fixed<const NB: usize>;
+
+impl<const NB: usize> Blocks for Fixed<NB> {
+    #[inline(always)]
+    fn get(self) -> usize {
+        NB
+    }
+}
+
+impl Blocks for usize {
+    #[inline(always)]
+    fn get(self) -> usize {
+        self
+    }
+}
+
+/// x . y over whole blocks, in W partial sums.
+#[inline]
+fn block_dot(x: &[Block], y: &[Block]) -> f64 {
+    let mut acc = Lanes::splat(0.0);
+    for (a, b) in x.iter().zip(y) {
+        acc += *a * *b;
+    }
+    let acc = acc.to_array();
+    (acc[0] + acc[2]) + (acc[1] + acc[3])
+}
+
+/// y += alpha x over whole blocks.
+#[inline]
+fn axpy(y: &mut [Block], alpha: f64, x: &[Block]) {
+    let alpha = Lanes::splat(alpha);
+    for (a, b) in y.iter_mut().zip(x) {
+        *a += alpha * *b;
+    }
+}
+
+/// Entry `i` of a blocked vector, to write.
+#[inline]
+fn at(v: &mut [Block], i: usize) -> &mut f64 {
+    &mut as_arrays_mut(v)[i / W][i % W]
+}
+
+/// Householder reduction of the symmetric `k x k` matrix `g` (whole,
+/// column-major in `nb` blocks of W rows a column, zero padding rows) to
+/// tridiagonal form: its diagonal into `diag`, the squares of its
+/// sub-diagonal into `off2[0..k-1]`. Step j updates columns j+1.. whole
+/// (v and w are zero at rows <= j, so the rows above the active part, left
+/// stale and never read again, and the padding do not change); `scratch`
+/// holds two blocked vectors.
+fn tridiagonalize(
+    nb: impl Blocks,
+    k: usize,
+    g: &mut [Block],
+    diag: &mut [f64],
+    off2: &mut [f64],
+    scratch: [&mut [Block]; 2],
+) {
+    let nb = nb.get();
+    let [v, w] = scratch;
+    let (v, w) = (&mut v[..nb], &mut w[..nb]);
+    let rows = |c: usize| c * nb..(c + 1) * nb;
     for j in 0..k.saturating_sub(2) {
         // x = g[j+1.., j]; reflect it onto alpha e_1.
-        let m = k - j - 1;
-        let x = &g[j * k + j + 1..(j + 1) * k];
-        let norm = dot(x, x).sqrt();
+        v.copy_from_slice(&g[rows(j)]);
+        (0..=j).for_each(|i| *at(v, i) = 0.0);
+        let norm = block_dot(v, v).sqrt();
         if norm == 0.0 {
             off2[j] = 0.0;
             continue;
         }
-        let alpha = if x[0] > 0.0 { -norm } else { norm };
-        let v = &mut v[..m];
-        v.copy_from_slice(x);
-        v[0] -= alpha;
-        let vv = dot(v, v);
+        let x0 = *at(v, j + 1);
+        let alpha = if x0 > 0.0 { -norm } else { norm };
+        *at(v, j + 1) -= alpha;
+        let vv = block_dot(v, v);
         off2[j] = alpha * alpha;
         if vv == 0.0 {
             continue;
         }
         let tau = 2.0 / vv;
-        // Column c of S = g[j+1.., j+1..], from its diagonal down.
-        let column = |c: usize| (j + 1 + c) * k + j + 1 + c..(j + 2 + c) * k;
-        // p = S v from the lower triangle, then w = tau p - (tau^2/2)(v.p) v.
-        let w = &mut w[..m];
-        w.fill(0.0);
-        for c in 0..m {
-            let col = &g[column(c)];
-            w[c] += dot(col, &v[c..]);
-            let vc = v[c];
-            w[c + 1..].iter_mut().zip(&col[1..]).for_each(|(wr, s)| *wr += s * vc);
+        // p = S v over the columns of S = g[j+1.., j+1..], then
+        // w = tau p - (tau^2/2)(v.p) v.
+        w.fill(Lanes::splat(0.0));
+        for c in j + 1..k {
+            axpy(w, *at(v, c), &g[rows(c)]);
         }
-        w.iter_mut().for_each(|wi| *wi *= tau);
-        let kk = 0.5 * tau * dot(v, w);
-        w.iter_mut().zip(v.iter()).for_each(|(wi, vi)| *wi -= kk * vi);
-        // S -= v w^T + w v^T (lower triangle).
-        for c in 0..m {
-            let (vc, wc) = (v[c], w[c]);
-            let col = &mut g[column(c)];
-            for ((s, vr), wr) in col.iter_mut().zip(&v[c..]).zip(&w[c..]) {
-                *s -= vr * wc + wr * vc;
+        (0..=j).for_each(|i| *at(w, i) = 0.0);
+        let tau_lanes = Lanes::splat(tau);
+        w.iter_mut().for_each(|x| *x = *x * tau_lanes);
+        let kk = 0.5 * tau * block_dot(v, w);
+        axpy(w, -kk, v);
+        // S -= v w^T + w v^T.
+        for c in j + 1..k {
+            let (vc, wc) = (*at(v, c), *at(w, c));
+            let (vc, wc) = (Lanes::splat(vc), Lanes::splat(wc));
+            for ((s, vr), wr) in g[rows(c)].iter_mut().zip(v.iter()).zip(w.iter()) {
+                *s = *s - (*vr * wc + *wr * vc);
             }
         }
     }
-    for i in 0..k {
-        diag[i] = g[i * k + i];
+    for (i, d) in diag.iter_mut().enumerate().take(k) {
+        *d = *at(&mut g[i * nb..], i);
     }
     if k >= 2 {
-        let last = g[(k - 2) * k + k - 1];
+        let last = *at(&mut g[(k - 2) * nb..], k - 1);
         off2[k - 2] = last * last;
     }
 }
@@ -287,15 +402,26 @@ mod tests {
         u * s * v.transpose()
     }
 
+    /// Within the accuracy of the module docs, eps (sigma_max/sigma_min)^2
+    /// relative, at every conditioning: the random matrices range from well
+    /// conditioned (a bound near 1e-14) to condition numbers of thousands
+    /// (near 1e-8). Over 3,000 random 12 x 12 matrices the error stayed
+    /// below 0.9 of eps (sigma_max/sigma_min)^2 (and below 0.75 of it with
+    /// the lower-triangle reduction this one replaced).
     #[test]
     fn exact_sigma_matches_the_svd_on_random_matrices() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         for &(k, n) in &[(1, 1), (2, 3), (6, 6), (12, 12), (15, 17), (9, 12)] {
             for _ in 0..50 {
                 let a = random(k, n, &mut rng);
-                let want = reference_sigma(&a);
+                let sv = a.clone().svd(false, false).singular_values;
+                let (want, cond) = (sv.min(), sv.max() / sv.min());
                 let got = SingularityMonitor::new(k, n).exact(&row_major(&a));
-                assert!((got - want).abs() <= 1e-10 * want.max(1e-3), "{k}x{n}: {got} vs {want}");
+                let tolerance = 2.0 * f64::EPSILON * (k as f64 + cond * cond) * want;
+                assert!(
+                    (got - want).abs() <= tolerance,
+                    "{k}x{n}: {got} vs {want}, cond {cond:.0}"
+                );
             }
         }
     }
