@@ -13,6 +13,31 @@
 //! The Cholesky factors of Hb and the LU factors of a square Jh* are in
 //! [`super::reduction`], written once for one run and for lanes.
 
+/// A size: a constant known at compile time ([`Fixed`]), so that the loops
+/// over it unroll and their bounds checks go, or a `usize`.
+pub trait Size: Copy {
+    /// The size.
+    fn get(self) -> usize;
+}
+
+/// The size `N`, known at compile time.
+#[derive(Clone, Copy)]
+pub struct Fixed<const N: usize>;
+
+impl<const N: usize> Size for Fixed<N> {
+    #[inline(always)]
+    fn get(self) -> usize {
+        N
+    }
+}
+
+impl Size for usize {
+    #[inline(always)]
+    fn get(self) -> usize {
+        self
+    }
+}
+
 /// The sum of `f(a_i, b_i)` over the shorter length, in four interleaved
 /// partial sums (one vector register: a sum in strict order cannot be
 /// vectorised).

@@ -15,6 +15,8 @@ use std::ops::{Add, Div, Mul, Neg, Range, Sub};
 
 use spacearm_core::lanes::{LaneCount, Lanes, SupportedLaneCount, as_arrays, as_arrays_mut};
 
+use super::linalg::{Fixed, Size};
+
 /// Columns of X solved and multiplied together (one vector register of f64).
 pub const BLOCK: usize = 4;
 
@@ -190,7 +192,22 @@ impl<T: Real> Reduction<T> {
     where
         T: 'j,
     {
-        let nv = 6 + self.joint_count();
+        // The joint count known at compile time for the square tasks of one
+        // and two 6-joint arms (the loops then unroll), else at run time.
+        match self.joint_count() {
+            6 => self.compute_sized(Fixed::<6>, m, jacobians),
+            12 => self.compute_sized(Fixed::<12>, m, jacobians),
+            n => self.compute_sized(n, m, jacobians),
+        }
+    }
+
+    /// [`compute`](Self::compute) for `n` joints.
+    #[inline(always)]
+    fn compute_sized<'j>(&mut self, n: impl Size, m: &[T], jacobians: impl Iterator<Item = (&'j [T], &'j [T])>)
+    where
+        T: 'j,
+    {
+        let nv = 6 + n.get();
         self.factor_base(m, nv);
         for (xb, cols) in self.x.iter_mut().zip(m[6 * nv..].chunks(BLOCK * nv)) {
             *xb = [[T::splat(0.0); BLOCK]; 6];
@@ -204,10 +221,9 @@ impl<T: Real> Reduction<T> {
         for xb in &mut self.x {
             solve_block(l, inv_diag, xb);
         }
-        self.form_jh(jacobians);
+        self.form_jh(n, jacobians);
         if !self.lu.is_empty() {
             self.lu.copy_from_slice(&self.jh);
-            let n = self.joint_count();
             factor_lu(&mut self.lu, n, &mut self.swaps);
         }
     }
@@ -232,11 +248,12 @@ impl<T: Real> Reduction<T> {
     }
 
     /// Jh* = Jm - Jb X, Jb X by the form of Jb ([`base_to_tip`]).
-    fn form_jh<'j>(&mut self, jacobians: impl Iterator<Item = (&'j [T], &'j [T])>)
+    #[inline(always)]
+    fn form_jh<'j>(&mut self, n: impl Size, jacobians: impl Iterator<Item = (&'j [T], &'j [T])>)
     where
         T: 'j,
     {
-        let n = self.joint_count();
+        let n = n.get();
         for ((jb, jm), (rows, cols)) in jacobians.zip(self.rows.iter().zip(&self.joints)) {
             let p = tip_position(jb);
             for (b, xb) in self.x.iter().enumerate() {
@@ -287,8 +304,18 @@ impl<T: Real> Reduction<T> {
     /// Solves Jh* x = r in place with the LU factors (square Jh* only;
     /// lane `l`'s swaps).
     pub fn solve_task(&self, r: &mut [T], l: usize) {
-        let n = self.joint_count();
-        let lu = &self.lu;
+        match self.joint_count() {
+            6 => self.solve_task_sized(Fixed::<6>, r, l),
+            12 => self.solve_task_sized(Fixed::<12>, r, l),
+            n => self.solve_task_sized(n, r, l),
+        }
+    }
+
+    /// [`solve_task`](Self::solve_task) for `n` joints.
+    #[inline(always)]
+    fn solve_task_sized(&self, n: impl Size, r: &mut [T], l: usize) {
+        let n = n.get();
+        let (lu, r) = (&self.lu[..n * n], &mut r[..n]);
         for j in 0..n {
             r.swap(j, self.swaps[j * T::LANES + l]);
         }
@@ -428,8 +455,10 @@ fn base_to_tip_row<T: Real, const W: usize>(x: &[[T; W]; 6], p: &[T; 3], i: usiz
 /// the reciprocal pivots on the diagonal; `swaps[j * T::LANES + l]` is the
 /// row lane `l` swapped with row j at step j (whole rows: P A = L U). A zero or non-finite pivot is left in
 /// place (its reciprocal is not finite, [`Reduction::failures`]).
-fn factor_lu<T: Real>(a: &mut [T], n: usize, swaps: &mut [usize]) {
-    let lanes = T::LANES;
+#[inline(always)]
+fn factor_lu<T: Real>(a: &mut [T], n: impl Size, swaps: &mut [usize]) {
+    let (lanes, n) = (T::LANES, n.get());
+    let (a, swaps) = (&mut a[..n * n], &mut swaps[..n * lanes]);
     for j in 0..n {
         let flat = T::flat_mut(a);
         for l in 0..lanes {

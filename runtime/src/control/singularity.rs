@@ -45,7 +45,7 @@
 
 use spacearm_core::lanes::{Lanes, as_arrays_mut};
 
-use super::linalg::paired_sum;
+use super::linalg::{Fixed, Size, paired_sum};
 
 /// Relative tolerance of a running minimum of sigma_min
 /// ([`Sample::min_singular_value_below`](crate::sim::Sample::min_singular_value_below)):
@@ -160,7 +160,7 @@ impl SingularityMonitor {
 
     /// G = A A^T / trace(A A^T), reduced to tridiagonal form into `diag`
     /// and `off2` unless the trace is 0 or not finite; returns the trace.
-    fn reduce(&mut self, nb: impl Blocks, a: &[f64]) -> f64 {
+    fn reduce(&mut self, nb: impl Size, a: &[f64]) -> f64 {
         let scale = self.form_gram(nb, a);
         if scale != 0.0 && scale.is_finite() {
             let scratch = [&mut self.v[..], &mut self.w[..]];
@@ -172,7 +172,7 @@ impl SingularityMonitor {
     /// G = A A^T / trace(A A^T) into `gram`; returns the trace. Column i of
     /// G is the sum of the columns of A weighted by row i of A: axpys of
     /// whole blocks, G exactly symmetric.
-    fn form_gram(&mut self, nb: impl Blocks, a: &[f64]) -> f64 {
+    fn form_gram(&mut self, nb: impl Size, a: &[f64]) -> f64 {
         let (k, n, nb) = (self.rows, self.cols, nb.get());
         for (i, row) in a.chunks_exact(n).enumerate() {
             for (column, x) in self.columns.chunks_exact_mut(nb).zip(row) {
@@ -216,29 +216,6 @@ const W: usize = 4;
 /// W consecutive entries of a column, one vector.
 type Block = Lanes<W>;
 
-/// The number of blocks of a column: a constant ([`Fixed`]) or a `usize`.
-trait Blocks: Copy {
-    fn get(self) -> usize;
-}
-
-/// `NB` blocks, known at compile time.
-#[derive(Clone, Copy)]
-struct Fixed<const NB: usize>;
-
-impl<const NB: usize> Blocks for Fixed<NB> {
-    #[inline(always)]
-    fn get(self) -> usize {
-        NB
-    }
-}
-
-impl Blocks for usize {
-    #[inline(always)]
-    fn get(self) -> usize {
-        self
-    }
-}
-
 /// x . y over whole blocks, in W partial sums.
 #[inline]
 fn block_dot(x: &[Block], y: &[Block]) -> f64 {
@@ -273,7 +250,7 @@ fn at(v: &mut [Block], i: usize) -> &mut f64 {
 /// stale and never read again, and the padding do not change); `scratch`
 /// holds two blocked vectors.
 fn tridiagonalize(
-    nb: impl Blocks,
+    nb: impl Size,
     k: usize,
     g: &mut [Block],
     diag: &mut [f64],
