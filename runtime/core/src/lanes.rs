@@ -19,7 +19,6 @@ use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
 
 use crate::Model;
 use crate::dynamics::kinematics::Pose;
-use crate::dynamics::tree_factorization::is_positive_pivot;
 use crate::trig;
 
 /// The lane counts [`Lanes`] supports (see [`SupportedLaneCount`]).
@@ -49,6 +48,9 @@ pub trait SupportedLaneCount: sealed::Sealed {
 
     /// The square root of every lane, correctly rounded (as `f64::sqrt`).
     fn sqrt(v: Self::Vector) -> Self::Vector;
+
+    /// Bit `i` set iff lane `i` is positive and finite (not NaN).
+    fn positive_finite(v: Self::Vector) -> u32;
 }
 
 mod sealed {
@@ -85,6 +87,14 @@ macro_rules! lane_count {
             #[inline(always)]
             fn sqrt(v: $vector) -> $vector {
                 v.sqrt()
+            }
+
+            #[inline(always)]
+            fn positive_finite(v: $vector) -> u32 {
+                // Ordered comparisons: false for NaN.
+                let above = v.simd_gt(<$vector>::splat(0.0));
+                let below = v.simd_lt(<$vector>::splat(f64::INFINITY));
+                (above & below).to_bitmask()
             }
         }
     };
@@ -295,13 +305,12 @@ where
     LaneCount<N>: SupportedLaneCount,
 {
     assert_eq!(factors.len(), nv * nv, "factors of an nv x nv matrix");
-    let mut definite = [true; N];
+    // Every lane's pivots at once: `tree_factorization::is_positive_pivot` of each.
+    let mut definite = u32::MAX;
     for d in factors.iter().step_by(nv + 1) {
-        for (ok, inv) in definite.iter_mut().zip(d.to_array()) {
-            *ok &= is_positive_pivot(inv);
-        }
+        definite &= LaneCount::<N>::positive_finite(d.0);
     }
-    definite
+    std::array::from_fn(|i| definite >> i & 1 == 1)
 }
 
 /// The Jacobians of one arm's tip per lane (the lane form of
@@ -439,5 +448,11 @@ mod tests {
         f[0].set_lane(2, f64::INFINITY);
         f[1].set_lane(3, -5.0);
         assert_eq!(positive_definite(&f, 2), [true, false, false, true]);
+        let pivots = [0.0, -0.0, 1e-300, f64::NAN, -f64::INFINITY, f64::MAX, 5e-324, -1.0];
+        let mut f = vec![Lanes::<8>::splat(1.0); 4];
+        f[0] = Lanes::new(pivots);
+        let want = pivots.map(crate::dynamics::tree_factorization::is_positive_pivot);
+        assert_eq!(positive_definite(&f, 2), want);
+        assert_eq!(want, [false, false, true, false, false, true, true, false]);
     }
 }
