@@ -14,11 +14,18 @@ pub struct Momentum {
 /// `[p; L]` = the first six rows of M eta: momentum in base-frame
 /// components, angular momentum about the base origin.
 pub fn base_momentum(m: &DMatrix<f64>, eta: &[f64]) -> Momentum {
-    let nv = eta.len();
-    let row = |r: usize| (0..nv).map(|j| m[(r, j)] * eta[j]).sum::<f64>();
+    assert_eq!((m.nrows(), m.ncols()), (eta.len(), eta.len()), "M is nv x nv");
+    // Each row's sum in column order from -0.0 (as `Iterator::sum`), a
+    // column of the column-major M at a time.
+    let mut row = [-0.0; 6];
+    for (column, e) in m.as_slice().chunks_exact(eta.len()).zip(eta) {
+        for (r, v) in row.iter_mut().zip(column) {
+            *r += v * e;
+        }
+    }
     Momentum {
-        linear: Vector3::new(row(0), row(1), row(2)),
-        angular: Vector3::new(row(3), row(4), row(5)),
+        linear: Vector3::new(row[0], row[1], row[2]),
+        angular: Vector3::new(row[3], row[4], row[5]),
     }
 }
 
@@ -43,4 +50,47 @@ pub fn kinetic_energy(m: &DMatrix<f64>, eta: &[f64]) -> f64 {
         }
     }
     0.5 * t
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+
+    /// The first six rows of M eta, each summed over j as written.
+    fn rows(m: &DMatrix<f64>, eta: &[f64]) -> [f64; 6] {
+        std::array::from_fn(|r| (0..eta.len()).map(|j| m[(r, j)] * eta[j]).sum())
+    }
+
+    #[test]
+    fn base_momentum_is_each_row_of_m_eta_bit_for_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for nv in [6, 7, 18] {
+            for case in 0..50 {
+                let mut m = DMatrix::from_fn(nv, nv, |_, _| rng.random_range(-3.0..3.0));
+                let mut eta: Vec<f64> = (0..nv).map(|_| rng.random_range(-1.0..1.0)).collect();
+                if case == 0 {
+                    // Every product -0.0: a sum from +0.0 would give +0.0.
+                    m = m.abs();
+                    eta.fill(-0.0);
+                }
+                let p = base_momentum(&m, &eta);
+                let got = [
+                    p.linear.x,
+                    p.linear.y,
+                    p.linear.z,
+                    p.angular.x,
+                    p.angular.y,
+                    p.angular.z,
+                ];
+                assert_eq!(
+                    got.map(f64::to_bits),
+                    rows(&m, &eta).map(f64::to_bits),
+                    "nv {nv}, case {case}"
+                );
+            }
+        }
+    }
 }
