@@ -4,7 +4,10 @@
 //! each evaluation starts from the last one's Weyl bound) and the bound;
 //! group `impedance_controller`, one evaluation of the joint torques
 //! (deviations, X = Hb^-1 Hbm, Jh*, its solve, tau) at a state of the
-//! capture of `scenarios/capture.yaml` on the generated backend.
+//! capture of `scenarios/capture.yaml` on the generated backend; group
+//! `reduction_lanes`, the controllers' reduction (Hb = L L^T, X, Jh* and
+//! its LU factors) of four states at once on lanes, as a study in lockstep
+//! computes it (the capture's state, each lane's M scaled differently).
 //!
 //! Run: `cargo bench --bench control`.
 
@@ -14,6 +17,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use spacearm::backend::{self, Backend};
+use spacearm::generated::lanes::Lanes;
+use spacearm::runtime::control::reduction::Reduction;
 use spacearm::runtime::control::singularity::SingularityMonitor;
 use spacearm::runtime::control::{ControlInput, ImpedanceController, JointController};
 use spacearm::runtime::scenario::Scenario;
@@ -77,6 +82,34 @@ fn controller(c: &mut Criterion) {
         b.iter(|| {
             ctl.torques(black_box(&input), &mut tau).unwrap();
             black_box(&tau);
+        })
+    });
+    g.finish();
+    reduction_lanes(c, &ctl, sim.snapshot());
+}
+
+/// The reduction of `snapshot` on four lanes (lane l's M scaled by 1 + l/100).
+fn reduction_lanes(c: &mut Criterion, ctl: &ImpedanceController, snapshot: &spacearm::runtime::snapshot::Snapshot) {
+    let mut lanes = Reduction::<Lanes<4>>::like(ctl.reduction().expect("an impedance controller has one"));
+    let m: Vec<Lanes<4>> = snapshot
+        .m
+        .iter()
+        .map(|v| Lanes::from_fn(|l| v * (1.0 + l as f64 / 100.0)))
+        .collect();
+    let lane = |v: &[f64]| v.iter().map(|x| Lanes::splat(*x)).collect::<Vec<_>>();
+    let jacobians: Vec<_> = snapshot
+        .jacobians
+        .iter()
+        .map(|j| (lane(j.base.as_slice()), lane(j.joints.as_slice())))
+        .collect();
+    let mut g = c.benchmark_group("reduction_lanes");
+    g.bench_function("compute_two_arm_6dof_4_lanes", |b| {
+        b.iter(|| {
+            lanes.compute(
+                black_box(&m),
+                jacobians.iter().map(|(b, j)| (b.as_slice(), j.as_slice())),
+            );
+            black_box(lanes.jh());
         })
     });
     g.finish();

@@ -39,6 +39,14 @@ pub trait Real:
 
     /// [`flat`](Self::flat), to write.
     fn flat_mut(values: &mut [Self]) -> &mut [f64];
+
+    /// Per lane, the pivot row of column j of the row-major n x n `a` in
+    /// partial pivoting (the first row i >= j of largest |a_ij|), into
+    /// `pivots` (`LANES` of them).
+    fn pivot_rows(a: &[Self], n: usize, j: usize, pivots: &mut [usize]);
+
+    /// Swaps whole rows j and `pivots[l]` of `a` in each lane `l`.
+    fn swap_rows(a: &mut [Self], n: usize, j: usize, pivots: &[usize]);
 }
 
 impl Real for f64 {
@@ -62,6 +70,16 @@ impl Real for f64 {
     #[inline(always)]
     fn flat_mut(values: &mut [f64]) -> &mut [f64] {
         values
+    }
+
+    #[inline(always)]
+    fn pivot_rows(a: &[f64], n: usize, j: usize, pivots: &mut [usize]) {
+        pivots.copy_from_slice(&pivot_rows::<1>(a.as_chunks().0, n, j));
+    }
+
+    #[inline(always)]
+    fn swap_rows(a: &mut [f64], n: usize, j: usize, pivots: &[usize]) {
+        swap_rows::<1>(a.as_chunks_mut().0, n, j, pivots.try_into().expect("one pivot"));
     }
 }
 
@@ -89,6 +107,16 @@ where
     #[inline(always)]
     fn flat_mut(values: &mut [Self]) -> &mut [f64] {
         as_arrays_mut(values).as_flattened_mut()
+    }
+
+    #[inline(always)]
+    fn pivot_rows(a: &[Self], n: usize, j: usize, pivots: &mut [usize]) {
+        pivots.copy_from_slice(&pivot_rows::<N>(as_arrays(a), n, j));
+    }
+
+    #[inline(always)]
+    fn swap_rows(a: &mut [Self], n: usize, j: usize, pivots: &[usize]) {
+        swap_rows::<N>(as_arrays_mut(a), n, j, pivots.try_into().expect("N pivots"));
     }
 }
 
@@ -460,24 +488,9 @@ fn factor_lu<T: Real>(a: &mut [T], n: impl Size, swaps: &mut [usize]) {
     let (lanes, n) = (T::LANES, n.get());
     let (a, swaps) = (&mut a[..n * n], &mut swaps[..n * lanes]);
     for j in 0..n {
-        let flat = T::flat_mut(a);
-        for l in 0..lanes {
-            let at = |i: usize, c: usize| (i * n + c) * lanes + l;
-            let mut pivot = j;
-            let mut best = flat[at(j, j)].abs();
-            for i in j + 1..n {
-                let v = flat[at(i, j)].abs();
-                pivot = if v > best { i } else { pivot };
-                best = best.max(v);
-            }
-            swaps[j * lanes + l] = pivot;
-            if pivot != j {
-                // Whole rows, multipliers included: P A = L U.
-                for c in 0..n {
-                    flat.swap(at(j, c), at(pivot, c));
-                }
-            }
-        }
+        let pivots = &mut swaps[j * lanes..(j + 1) * lanes];
+        T::pivot_rows(a, n, j, pivots);
+        T::swap_rows(a, n, j, pivots);
         let inv = T::splat(1.0) / a[j * n + j];
         a[j * n + j] = inv;
         let (upper, lower) = a.split_at_mut((j + 1) * n);
@@ -487,6 +500,41 @@ fn factor_lu<T: Real>(a: &mut [T], n: impl Size, swaps: &mut [usize]) {
             ri[j] = m;
             for (v, u) in ri[j + 1..].iter_mut().zip(&rj[j + 1..]) {
                 *v = *v - m * *u;
+            }
+        }
+    }
+}
+
+/// Per lane (`L` of them, in place), the first row i >= j of largest
+/// |a_ij| of the row-major n x n `a`, all lanes in one pass down the
+/// column (the lane loops vectorise).
+#[inline(always)]
+fn pivot_rows<const L: usize>(a: &[[f64; L]], n: usize, j: usize) -> [usize; L] {
+    let mut pivot = [j; L];
+    let mut best = a[j * n + j].map(f64::abs);
+    for i in j + 1..n {
+        let v = a[i * n + j].map(f64::abs);
+        for l in 0..L {
+            pivot[l] = if v[l] > best[l] { i } else { pivot[l] };
+            best[l] = best[l].max(v[l]);
+        }
+    }
+    pivot
+}
+
+/// Swaps whole rows j and `pivots[l]` in lane `l` of `a` (multipliers
+/// included: P A = L U), each pivot row of some lane once for all lanes.
+#[inline(always)]
+fn swap_rows<const L: usize>(a: &mut [[f64; L]], n: usize, j: usize, pivots: &[usize; L]) {
+    for (k, &p) in pivots.iter().enumerate() {
+        if p == j || pivots[..k].contains(&p) {
+            continue;
+        }
+        let (upper, lower) = a.split_at_mut(p * n);
+        for (x, y) in upper[j * n..(j + 1) * n].iter_mut().zip(&mut lower[..n]) {
+            for l in 0..L {
+                let (u, v) = (x[l], y[l]);
+                (x[l], y[l]) = if pivots[l] == p { (v, u) } else { (u, v) };
             }
         }
     }
@@ -603,6 +651,53 @@ mod tests {
     }
 
     /// Lane `l` of lanes built from per-lane inputs.
+    /// The LU factors on lanes against each lane's scalar factors, bit for
+    /// bit (factors and swaps), on matrices whose pivot search meets ties
+    /// (equal magnitudes of either sign: the first row wins), zeros, NaN and
+    /// infinities, with pivot rows shared by lanes and not.
+    fn lane_pivots_are_the_scalar_ones<const N: usize>()
+    where
+        LaneCount<N>: SupportedLaneCount,
+    {
+        let n = 6;
+        let mut rng = ChaCha8Rng::seed_from_u64(11 + N as u64);
+        let specials = [0.0, -0.0, 2.0, -2.0, f64::NAN, f64::INFINITY, -f64::INFINITY];
+        for case in 0..200 {
+            let matrices: Vec<Vec<f64>> = (0..N)
+                .map(|_| {
+                    (0..n * n)
+                        .map(|_| match rng.random_range(0..10) {
+                            0..3 if case > 0 => specials[rng.random_range(0..specials.len())],
+                            3..5 => [1.0, -1.0, 0.5][rng.random_range(0..3)],
+                            _ => rng.random_range(-2.0..2.0),
+                        })
+                        .collect()
+                })
+                .collect();
+            let mut lanes = pack::<N>(&matrices);
+            let mut lane_swaps = vec![0; n * N];
+            factor_lu(&mut lanes, n, &mut lane_swaps);
+            for (l, matrix) in matrices.iter().enumerate() {
+                let (mut a, mut swaps) = (matrix.clone(), vec![0; n]);
+                factor_lu(&mut a, n, &mut swaps);
+                let got: Vec<u64> = lanes.iter().map(|v| v.lane(l).to_bits()).collect();
+                assert_eq!(
+                    got,
+                    a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    "case {case}, lane {l}"
+                );
+                let got_swaps: Vec<usize> = lane_swaps.chunks_exact(N).map(|s| s[l]).collect();
+                assert_eq!(got_swaps, swaps, "case {case}, lane {l}");
+            }
+        }
+    }
+
+    #[test]
+    fn lane_pivots_are_the_scalar_ones_at_4_and_8_lanes() {
+        lane_pivots_are_the_scalar_ones::<4>();
+        lane_pivots_are_the_scalar_ones::<8>();
+    }
+
     fn pack<const N: usize>(values: &[Vec<f64>]) -> Vec<Lanes<N>>
     where
         LaneCount<N>: SupportedLaneCount,
