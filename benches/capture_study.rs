@@ -95,6 +95,7 @@ fn lane_dynamics(study: &Study) -> [(&'static str, LaneDynamics); 2] {
             LaneDynamics::Four(LaneKernels {
                 stage: four.stage,
                 solve: four.solve_mass_matrix,
+                tip_bias: four.tip_bias_accelerations,
             }),
         ),
         (
@@ -102,6 +103,7 @@ fn lane_dynamics(study: &Study) -> [(&'static str, LaneDynamics); 2] {
             LaneDynamics::Eight(LaneKernels {
                 stage: eight.stage,
                 solve: eight.solve_mass_matrix,
+                tip_bias: eight.tip_bias_accelerations,
             }),
         ),
     ]

@@ -166,6 +166,8 @@ where
     (lanes.factor_mass_matrix)(&m, &mut l);
     let mut x = pack(states, |s| &s.b);
     (lanes.solve_mass_matrix)(&l, &mut x);
+    let mut bias_acc = vec![[zero; 6]; model.arms.len()];
+    (lanes.tip_bias_accelerations)(&q, &eta, &mut bias_acc);
     for (i, s) in states.iter().enumerate() {
         let mut sm = vec![0.0; nv * nv];
         (f.mass_matrix)(&s.q, &mut sm);
@@ -183,6 +185,14 @@ where
         let mut sx = s.b.clone();
         (f.solve_mass_matrix)(&sl, &mut sx);
         assert_lane("solve_mass_matrix", &x, i, &sx);
+        let mut sbias = vec![[0.0; 6]; model.arms.len()];
+        (f.tip_bias_accelerations)(&s.q, &s.eta, &mut sbias);
+        assert_lane(
+            "tip_bias_accelerations",
+            bias_acc.as_flattened(),
+            i,
+            sbias.as_flattened(),
+        );
     }
 }
 

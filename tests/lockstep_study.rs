@@ -178,6 +178,7 @@ fn four_lanes() -> spacearm::runtime::study::LaneDynamics {
     spacearm::runtime::study::LaneDynamics::Four(spacearm::runtime::study::LaneKernels {
         stage: f.stage,
         solve: f.solve_mass_matrix,
+        tip_bias: f.tip_bias_accelerations,
     })
 }
 

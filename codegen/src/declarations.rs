@@ -71,7 +71,9 @@ pub const DECLARATIONS: &[Declaration] = &[
         params: "q: &[f64], eta: &[f64], acc: &mut [[f64; 6]]",
         doc: "Writes Jdot eta of every arm (base-frame components) into `acc`.",
         per_arm: false,
-        lanes: None,
+        lanes: Some(
+            "q: &[spacearm_core::lanes::Lanes<N>], eta: &[spacearm_core::lanes::Lanes<N>], acc: &mut [[spacearm_core::lanes::Lanes<N>; 6]]",
+        ),
     },
     Declaration {
         name: "stage",

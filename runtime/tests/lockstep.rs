@@ -18,6 +18,10 @@ fn unused_solve(_: &[Lanes<4>], _: &mut [Lanes<4>]) {
     unreachable!("the stage fails first")
 }
 
+fn unused_tip_bias(_: &[Lanes<4>], _: &[Lanes<4>], _: &mut [[Lanes<4>; 6]]) {
+    unreachable!("the stage fails first")
+}
+
 #[test]
 fn a_panic_in_a_lane_call_fails_its_lanes_runs_and_the_study_goes_on() {
     let dir = tempfile::tempdir().unwrap();
@@ -45,6 +49,7 @@ fn a_panic_in_a_lane_call_fails_its_lanes_runs_and_the_study_goes_on() {
         dynamics: LaneDynamics::Four(LaneKernels {
             stage: failing_stage,
             solve: unused_solve,
+            tip_bias: unused_tip_bias,
         }),
     };
     let todo: Vec<usize> = (0..6).collect();

@@ -109,12 +109,14 @@ fn lane_dynamics(study: &Study, args: &Args, runs: usize, threads: usize) -> Res
             LaneDynamics::Four(LaneKernels {
                 stage: f.stage,
                 solve: f.solve_mass_matrix,
+                tip_bias: f.tip_bias_accelerations,
             })
         }),
         _ => generated::find_lanes::<8>(&robot).map(|f| {
             LaneDynamics::Eight(LaneKernels {
                 stage: f.stage,
                 solve: f.solve_mass_matrix,
+                tip_bias: f.tip_bias_accelerations,
             })
         }),
     };

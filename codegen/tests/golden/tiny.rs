@@ -2457,6 +2457,81 @@ Operation count per lane: 31 add, 71 mul, 74 fma, 0 div, 0 neg, 2 sin_cos (250 f
                 o[7] = t116;
             }
         }
+        /**Writes Jdot eta of every arm (base-frame components) into `acc`.
+
+Operation count per lane: 6 add, 23 mul, 14 fma, 0 div, 2 neg, 2 sin_cos (57 flops).*/
+        #[allow(clippy::all, unused_parens, unused_variables, non_snake_case)]
+        pub fn tip_bias_accelerations<const N: usize>(
+            q: &[spacearm_core::lanes::Lanes<N>],
+            eta: &[spacearm_core::lanes::Lanes<N>],
+            acc: &mut [[spacearm_core::lanes::Lanes<N>; 6]],
+        )
+        where
+            LaneCount<N>: SupportedLaneCount,
+        {
+            assert_eq!(q.len(), 2, "q has {} joints", 2);
+            assert_eq!(eta.len(), 8, "eta has 6 + {} values", 2);
+            assert_eq!(acc.len(), 1);
+            let (sin, cos) = spacearm_core::lanes::sin_cos([q[0], q[1]]);
+            let s0 = sin[0];
+            let c0 = cos[0];
+            let s1 = sin[1];
+            let c1 = cos[1];
+            let t0: Lanes<N> = c0 * c1;
+            let t1: Lanes<N> = s0 * c1;
+            let t2: Lanes<N> = c0 * Lanes::splat(0.4);
+            let t3: Lanes<N> = s0 * Lanes::splat(0.4);
+            let t4: Lanes<N> = t0 * Lanes::splat(0.3);
+            let t5: Lanes<N> = t1 * Lanes::splat(0.3);
+            let t6: Lanes<N> = s1 * Lanes::splat(0.3);
+            let t7: Lanes<N> = eta[6] * t3;
+            let t8: Lanes<N> = eta[6] * t2;
+            let t9: Lanes<N> = eta[7] * s0;
+            let t10: Lanes<N> = eta[7] * c0;
+            let t11: Lanes<N> = eta[6] * t10;
+            let t12: Lanes<N> = -t11;
+            let t13: Lanes<N> = eta[6] * t9;
+            let t14: Lanes<N> = -t13;
+            let t15: Lanes<N> = eta[6] * t5;
+            let t16: Lanes<N> = Lanes::mul_add(t6, t10, t15);
+            let t17: Lanes<N> = t6 * t9;
+            let t18: Lanes<N> = Lanes::mul_add(eta[6], t4, -t17);
+            let t19: Lanes<N> = t4 * t10;
+            let t20: Lanes<N> = Lanes::mul_add(t5, t9, t19);
+            let t21: Lanes<N> = t7 + t16;
+            let t22: Lanes<N> = t8 + t18;
+            let t23: Lanes<N> = t5 * t11;
+            let t24: Lanes<N> = Lanes::mul_add(t4, t13, -t23);
+            let t25: Lanes<N> = eta[6] * t18;
+            let t26: Lanes<N> = Lanes::mul_add(t10, t20, t25);
+            let t27: Lanes<N> = t9 * t20;
+            let t28: Lanes<N> = Lanes::mul_add(eta[6], t16, t27);
+            let t29: Lanes<N> = t9 * t18;
+            let t30: Lanes<N> = Lanes::mul_add(t10, t16, -t29);
+            let t31: Lanes<N> = Lanes::mul_add(t6, t13, -t26);
+            let t32: Lanes<N> = Lanes::mul_add(t6, t11, t28);
+            let t33: Lanes<N> = t24 + t30;
+            let t34: Lanes<N> = Lanes::mul_add(-eta[6], t8, t31);
+            let t35: Lanes<N> = Lanes::mul_add(eta[6], t7, t32);
+            let t36: Lanes<N> = eta[5] * t22;
+            let t37: Lanes<N> = Lanes::mul_add(eta[4], t20, t36);
+            let t38: Lanes<N> = eta[5] * t21;
+            let t39: Lanes<N> = Lanes::mul_add(eta[3], t20, -t38);
+            let t40: Lanes<N> = eta[4] * t21;
+            let t41: Lanes<N> = Lanes::mul_add(eta[3], t22, t40);
+            let t42: Lanes<N> = t34 - t37;
+            let t43: Lanes<N> = t39 - t35;
+            let t44: Lanes<N> = t33 + t41;
+            {
+                let o = &mut acc[0];
+                o[0] = t42;
+                o[1] = t43;
+                o[2] = t44;
+                o[3] = t12;
+                o[4] = t14;
+                o[5] = Lanes::splat(0.0);
+            }
+        }
         /**Writes M (both triangles), its tree factors (the layout of `TreeFactorization`), C, the tip Jacobians and the tip poses into `out`, sharing one evaluation of the kinematics.
 
 Operation count per lane: 53 add, 135 mul, 151 fma, 7 div, 26 neg, 2 sin_cos (497 flops).*/

@@ -145,6 +145,9 @@ struct Plant {
     sampling: bool,
     /// Time between sampling instants, s.
     control_period: f64,
+    /// The snapshot's Jdot eta was supplied for this stage's controller
+    /// evaluation ([`Simulation::supply_tip_bias`]).
+    tip_bias_supplied: bool,
     /// Start of the current step.
     step_start: f64,
 }
@@ -198,7 +201,9 @@ impl Plant {
             self.base_actuator = jets.update(dt, &BaseFeedback::new(reference, &s.r0, &s.attitude, &v0, &w0));
         }
         if let Some(controller) = self.controller.as_mut() {
-            self.snapshot.update_bias_accelerations(&mut *self.dynamics, q);
+            if !std::mem::take(&mut self.tip_bias_supplied) {
+                self.snapshot.update_bias_accelerations(&mut *self.dynamics, q);
+            }
             let input = ControlInput {
                 t: at.t,
                 snapshot: &self.snapshot,
@@ -388,6 +393,7 @@ impl Simulation {
             tau: vec![0.0; n],
             force: vec![0.0; n + 6],
             control_now: false,
+            tip_bias_supplied: false,
             sampling: false,
             control_period: match rate {
                 ControlRate::Continuous => timing.step,
@@ -620,6 +626,17 @@ impl Simulation {
             tip.twist_base = (*twist).into();
         }
         self.lane_stage = Some(definite);
+    }
+
+    /// Where a caller in lockstep writes each tip's Jdot eta at the stage
+    /// being evaluated (it must be the backend's `tip_bias_accelerations`
+    /// at [`stage_point`](Self::stage_point)), before
+    /// [`end_stage_force`](Self::end_stage_force) of a stage whose
+    /// controller evaluates ([`stage_controller`](Self::stage_controller)):
+    /// that evaluation reads them instead of computing them.
+    pub fn supply_tip_bias(&mut self) -> &mut [[f64; 6]] {
+        self.plant.tip_bias_supplied = true;
+        &mut self.plant.snapshot.tip_bias
     }
 
     /// Each tip's load w = [f; n] of the stage after

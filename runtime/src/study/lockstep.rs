@@ -6,7 +6,7 @@
 //! stage where controllers evaluate, the part of their law that depends
 //! only on M and the Jacobians (Hb = L L^T, X = Hb^-1 Hbm, Jh* and its LU
 //! factors: [`Reduction`]) runs on lanes too, and each lane's is copied
-//! into its controller. Everything else of a run (environment, the rest of
+//! into its controller, as are the tips' Jdot eta the law reads. Everything else of a run (environment, the rest of
 //! the controller, jets, sensors,
 //! loads, the RK4 arithmetic, events, the watchdog) runs per lane in scalar
 //! code, the code of a run alone ([`Simulation::begin_stage`],
@@ -47,6 +47,10 @@ pub type LaneStageFn<const N: usize> = fn(&[Lanes<N>], &[Lanes<N>], &mut LaneSta
 /// `LaneFunctions::solve_mass_matrix`).
 pub type LaneSolveFn<const N: usize> = fn(&[Lanes<N>], &mut [Lanes<N>]);
 
+/// A robot's lane Jdot eta of every tip (the generated
+/// `LaneFunctions::tip_bias_accelerations`).
+pub type LaneTipBiasFn<const N: usize> = fn(&[Lanes<N>], &[Lanes<N>], &mut [[Lanes<N>; 6]]);
+
 /// The generated lane functions a study in lockstep calls.
 #[derive(Debug, Clone, Copy)]
 pub struct LaneKernels<const N: usize>
@@ -57,6 +61,8 @@ where
     pub stage: LaneStageFn<N>,
     /// eta' = M^-1 f with the stage's factors.
     pub solve: LaneSolveFn<N>,
+    /// Jdot eta of every tip, at a stage where controllers evaluate.
+    pub tip_bias: LaneTipBiasFn<N>,
 }
 
 /// The lane functions of a study at a lane count the build has.
@@ -225,6 +231,8 @@ where
     /// The controllers' reduction of M and the Jacobians on lanes (at the
     /// first stage that evaluates a controller that has one).
     reduction: Option<Reduction<Lanes<N>>>,
+    /// Each tip's Jdot eta on lanes.
+    tip_bias: Vec<[Lanes<N>; 6]>,
     /// The first error of `finished`; the worker then takes no new run.
     error: Option<StudyError>,
 }
@@ -247,6 +255,7 @@ where
             twists: Vec::new(),
             lane_twists: Vec::new(),
             reduction: None,
+            tip_bias: Vec::new(),
             error: None,
         }
     }
@@ -303,7 +312,10 @@ where
             return self.end_all(&*payload);
         }
         self.scatter();
-        if let Err(payload) = catch_unwind(AssertUnwindSafe(|| self.supply_reductions())) {
+        if let Err(payload) = catch_unwind(AssertUnwindSafe(|| {
+            self.supply_reductions();
+            self.supply_tip_bias();
+        })) {
             return self.end_all(&*payload);
         }
         self.each_lane(|run| run.simulation_mut().end_stage_force().map(|()| Progress::Running));
@@ -368,6 +380,27 @@ where
         }
     }
 
+    /// Each tip's Jdot eta on lanes for every lane whose controller
+    /// evaluates at this stage, each lane's copied into its snapshot.
+    fn supply_tip_bias(&mut self) {
+        let due = self.lanes.each_mut().map(|l| {
+            l.as_mut()
+                .is_some_and(|l| l.run.simulation_mut().stage_controller().is_some())
+        });
+        if !due.contains(&true) {
+            return;
+        }
+        (self.kernels.tip_bias)(&self.q, &self.eta, &mut self.tip_bias);
+        for (i, lane) in self.lanes.iter_mut().enumerate() {
+            if let (true, Some(lane)) = (due[i], lane) {
+                let dst = lane.run.simulation_mut().supply_tip_bias();
+                for (d, s) in dst.iter_mut().zip(&self.tip_bias) {
+                    *d = s.map(|v| v.lane(i));
+                }
+            }
+        }
+    }
+
     /// eta' = M^-1 (f + J^T w) of every lane with a run: the tip loads' J^T w
     /// on lanes, then one lane solve with the lane stage's factors.
     fn solve(&mut self) {
@@ -419,6 +452,7 @@ where
             self.joints = model.arms.iter().map(|a| a.joints.clone()).collect();
             self.twists = vec![Lanes::splat(0.0); 6 * model.arms.len()];
             self.lane_twists = vec![[0.0; 6]; model.arms.len()];
+            self.tip_bias = vec![[Lanes::splat(0.0); 6]; model.arms.len()];
         }
         for (i, sim) in sims.iter().enumerate() {
             let (q, eta) = sim.stage_point();
