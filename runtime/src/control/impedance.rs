@@ -457,7 +457,7 @@ impl JointController for ImpedanceController {
         self.reduce(input)?;
         self.solve_task(input.t)?;
         self.torques_from(input, tau);
-        if tau.iter().all(|x| x.is_finite()) {
+        if linalg::all_finite(tau) {
             Ok(())
         } else {
             Err(ControlError::NonFinite { t: input.t })

@@ -38,6 +38,15 @@ impl Size for usize {
     }
 }
 
+/// Whether every value is finite: an integer reduction over all of them
+/// (no early exit, so it vectorises), true iff no exponent is all ones
+/// (inf and NaN).
+#[inline]
+pub fn all_finite(values: &[f64]) -> bool {
+    let infinite_or_nan = |x: &f64| (((x.to_bits() >> 52) & 0x7ff) + 1) >> 11;
+    values.iter().fold(0, |bad, x| bad | infinite_or_nan(x)) == 0
+}
+
 /// The sum of `f(a_i, b_i)` over the shorter length, in four interleaved
 /// partial sums (one vector register: a sum in strict order cannot be
 /// vectorised).
@@ -106,6 +115,35 @@ pub fn cholesky_solve(l: &[f64], k: usize, b: &mut [f64]) {
 mod tests {
     use super::*;
     use nalgebra::{DMatrix, DVector};
+
+    #[test]
+    fn all_finite_is_every_value_is_finite() {
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            -1e308,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            f64::from_bits(0x7ff0_0000_0000_0001),
+        ];
+        for len in 0..12 {
+            for at in 0..len.max(1) {
+                for x in specials {
+                    let mut v = vec![1.5; len];
+                    if len > 0 {
+                        v[at] = x;
+                    }
+                    assert_eq!(all_finite(&v), v.iter().all(|x| x.is_finite()), "{x} at {at} of {len}");
+                }
+            }
+        }
+    }
 
     fn test_matrix(rows: usize, cols: usize, seed: u64) -> DMatrix<f64> {
         let mut s = seed;

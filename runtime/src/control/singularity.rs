@@ -45,7 +45,7 @@
 
 use spacearm_core::lanes::{Lanes, as_arrays_mut};
 
-use super::linalg::{Fixed, Size, paired_sum};
+use super::linalg::{Fixed, Size, all_finite, paired_sum};
 
 /// Relative tolerance of a running minimum of sigma_min
 /// ([`Sample::min_singular_value_below`](crate::sim::Sample::min_singular_value_below)):
@@ -120,7 +120,7 @@ impl SingularityMonitor {
     pub fn exact(&mut self, a: &[f64]) -> f64 {
         assert_eq!(a.len(), self.rows * self.cols);
         let start = self.lower_bound(a).max(0.0);
-        let sigma = if a.iter().all(|x| x.is_finite()) {
+        let sigma = if all_finite(a) {
             self.smallest(a, start)
         } else {
             f64::NAN

@@ -32,6 +32,7 @@ use super::loads::{ControlStep, Environment, ExternalLoads, StageTime};
 use super::log::{Sample, Sink};
 use super::state::{InitialConditions, StateLayout, StateView, normalize_quaternion};
 use crate::control::base::{BaseController, BaseFeedback, BaseReference};
+use crate::control::linalg;
 use crate::control::{ControlError, ControlInput, JointController, TipDeviation, TipReference};
 use crate::dynamics::momentum::{base_momentum, inertial_momentum};
 use crate::dynamics::{Dynamics, StageOut, base_pose_rate};
@@ -245,7 +246,7 @@ impl Plant {
     /// The part of f(t, y) before the dynamics stage: the finiteness check
     /// and the base pose and eta of the snapshot.
     fn begin_rate(&mut self, t: f64, y: &[f64]) -> Result<(), SimError> {
-        if !y.iter().all(|x| x.is_finite()) {
+        if !linalg::all_finite(y) {
             return Err(SimError::NonFinite { t });
         }
         let state = StateView::new(self.layout, y);
@@ -670,7 +671,7 @@ impl Simulation {
         let extra = self.plant.layout.extra();
         self.plant.environment.normalize(&mut self.y[extra]);
         self.k += 1;
-        if self.y.iter().all(|x| x.is_finite()) {
+        if linalg::all_finite(&self.y) {
             Ok(Progress::Running)
         } else {
             Err(SimError::NonFinite { t: self.time() })
