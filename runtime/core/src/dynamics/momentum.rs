@@ -19,7 +19,8 @@ pub fn base_momentum(m: &DMatrix<f64>, eta: &[f64]) -> Momentum {
     // column of the column-major M at a time.
     let mut row = [-0.0; 6];
     for (column, e) in m.as_slice().chunks_exact(eta.len()).zip(eta) {
-        for (r, v) in row.iter_mut().zip(column) {
+        let top: &[f64; 6] = column[..6].try_into().expect("nv >= 6");
+        for (r, v) in row.iter_mut().zip(top) {
             *r += v * e;
         }
     }
