@@ -37,9 +37,6 @@ pub trait Real:
     /// `i * LANES + l`.
     fn flat(values: &[Self]) -> &[f64];
 
-    /// [`flat`](Self::flat), to write.
-    fn flat_mut(values: &mut [Self]) -> &mut [f64];
-
     /// Per lane, the pivot row of column j of the row-major n x n `a` in
     /// partial pivoting (the first row i >= j of largest |a_ij|), into
     /// `pivots` (`LANES` of them).
@@ -64,11 +61,6 @@ impl Real for f64 {
 
     #[inline(always)]
     fn flat(values: &[f64]) -> &[f64] {
-        values
-    }
-
-    #[inline(always)]
-    fn flat_mut(values: &mut [f64]) -> &mut [f64] {
         values
     }
 
@@ -102,11 +94,6 @@ where
     #[inline(always)]
     fn flat(values: &[Self]) -> &[f64] {
         as_arrays(values).as_flattened()
-    }
-
-    #[inline(always)]
-    fn flat_mut(values: &mut [Self]) -> &mut [f64] {
-        as_arrays_mut(values).as_flattened_mut()
     }
 
     #[inline(always)]
@@ -302,18 +289,17 @@ impl<T: Real> Reduction<T> {
 
     /// What failed, lane `l`.
     pub fn failures(&self, l: usize) -> Failures {
-        let definite = |s: f64| s > 0.0 && s.is_finite();
-        let lane = |v: &[T], i: usize| T::flat(v)[i * T::LANES + l];
-        let base_inertia = (0..6).any(|i| !definite(lane(&self.pivots, i)));
+        // Every value tested, without early exit (the tests are cheap and
+        // the loop then has no branch per value); NaN fails both tests.
+        let lanes = T::LANES;
+        let pivots = T::flat(&self.pivots).iter().skip(l).step_by(lanes);
+        let definite = pivots.fold(true, |ok, &s| ok & (s > 0.0) & (s < f64::INFINITY));
         let n = self.joint_count();
-        let elimination = !self.lu.is_empty()
-            && (0..n).any(|j| {
-                let inv = lane(&self.lu, j * n + j);
-                !(inv.is_finite() && inv != 0.0)
-            });
+        let diagonal = T::flat(&self.lu).iter().skip(l).step_by((n + 1) * lanes);
+        let pivots_usable = diagonal.fold(true, |ok, &inv| ok & (inv.abs() < f64::INFINITY) & (inv != 0.0));
         Failures {
-            base_inertia,
-            elimination,
+            base_inertia: !definite,
+            elimination: !self.lu.is_empty() && !pivots_usable,
         }
     }
 
@@ -634,6 +620,32 @@ mod tests {
         let r = computed(&m, &jacobians);
         let f = r.failures(0);
         assert!(!f.base_inertia && f.elimination, "{f:?}");
+    }
+
+    /// `failures` against its definition (any pivot of Hb not positive and
+    /// finite; any reciprocal LU pivot zero or not finite) on every special
+    /// value at every position.
+    #[test]
+    fn failures_flag_every_unusable_pivot() {
+        let specials = [1.0, 0.0, -0.0, -1.0, 1e-300, f64::INFINITY, f64::NEG_INFINITY, f64::NAN];
+        let mut r = layout::<f64>();
+        for (at, x) in (0..12).flat_map(|at| specials.map(|x| (at, x))) {
+            r.pivots = [2.0; 6];
+            r.lu.fill(0.5);
+            r.pivots[at % 6] = x;
+            r.lu[at * 12 + at] = x;
+            let want_base = r.pivots.iter().any(|s| !(*s > 0.0 && s.is_finite()));
+            let want_elimination = (0..12).any(|j| {
+                let inv = r.lu[j * 12 + j];
+                !(inv.is_finite() && inv != 0.0)
+            });
+            let got = r.failures(0);
+            assert_eq!(
+                (got.base_inertia, got.elimination),
+                (want_base, want_elimination),
+                "{x} at {at}"
+            );
+        }
     }
 
     #[test]
