@@ -43,7 +43,7 @@
 //! sigma_min carries a relative error of about eps (sigma_max/sigma_min)^2,
 //! 1e-9 at a condition number of 3,000: far inside the 1e-3 a policy needs.
 
-use spacearm_core::lanes::{Lanes, as_arrays_mut};
+use spacearm_core::lanes::{Lanes, as_arrays, as_arrays_mut};
 
 use super::linalg::{Fixed, Size, all_finite, paired_sum};
 
@@ -180,21 +180,29 @@ impl SingularityMonitor {
             }
         }
         // In W partial sums over the columns (c mod W), as a dot product of
-        // the rows would sum.
-        let partial = &mut self.partial[..];
+        // the rows would sum: W columns at a time, one partial sum each.
+        let (p0, rest) = self.partial.split_at_mut(nb);
+        let (p1, rest) = rest.split_at_mut(nb);
+        let (p2, p3) = rest.split_at_mut(nb);
+        let full = n - n % W;
+        let (columns, tail) = self.columns.split_at(full * nb);
         for (g, row) in self.gram.chunks_exact_mut(nb).zip(a.chunks_exact(n)) {
-            partial.fill(Lanes::splat(0.0));
-            let full = n - n % W;
-            for (c, (column, x)) in self.columns.chunks_exact(nb).zip(row).enumerate().take(full) {
-                axpy(&mut partial[(c % W) * nb..(c % W + 1) * nb], *x, column);
+            for p in [&mut *p0, &mut *p1, &mut *p2, &mut *p3] {
+                p.fill(Lanes::splat(0.0));
             }
-            let (p0, rest) = partial.split_at(nb);
-            let (p1, rest) = rest.split_at(nb);
-            let (p2, p3) = rest.split_at(nb);
+            for (four, x) in columns.chunks_exact(W * nb).zip(row.chunks_exact(W)) {
+                let (c0, rest) = four.split_at(nb);
+                let (c1, rest) = rest.split_at(nb);
+                let (c2, c3) = rest.split_at(nb);
+                axpy(p0, x[0], c0);
+                axpy(p1, x[1], c1);
+                axpy(p2, x[2], c2);
+                axpy(p3, x[3], c3);
+            }
             for (b, gb) in g.iter_mut().enumerate() {
                 *gb = (p0[b] + p2[b]) + (p1[b] + p3[b]);
             }
-            for (column, x) in self.columns[full * nb..].chunks_exact(nb).zip(&row[full..]) {
+            for (column, x) in tail.chunks_exact(nb).zip(&row[full..]) {
                 axpy(g, *x, column);
             }
         }
@@ -236,6 +244,18 @@ fn axpy(y: &mut [Block], alpha: f64, x: &[Block]) {
     }
 }
 
+/// A blocked vector's entries.
+#[inline]
+fn flat(v: &[Block]) -> &[f64] {
+    as_arrays(v).as_flattened()
+}
+
+/// A blocked vector's entries, to write.
+#[inline]
+fn flat_mut(v: &mut [Block]) -> &mut [f64] {
+    as_arrays_mut(v).as_flattened_mut()
+}
+
 /// Entry `i` of a blocked vector, to write.
 #[inline]
 fn at(v: &mut [Block], i: usize) -> &mut f64 {
@@ -264,15 +284,15 @@ fn tridiagonalize(
     for j in 0..k.saturating_sub(2) {
         // x = g[j+1.., j]; reflect it onto alpha e_1.
         v.copy_from_slice(&g[rows(j)]);
-        (0..=j).for_each(|i| *at(v, i) = 0.0);
+        flat_mut(v)[..=j].fill(0.0);
         let norm = block_dot(v, v).sqrt();
         if norm == 0.0 {
             off2[j] = 0.0;
             continue;
         }
-        let x0 = *at(v, j + 1);
+        let x0 = flat(v)[j + 1];
         let alpha = if x0 > 0.0 { -norm } else { norm };
-        *at(v, j + 1) -= alpha;
+        flat_mut(v)[j + 1] -= alpha;
         let vv = block_dot(v, v);
         off2[j] = alpha * alpha;
         if vv == 0.0 {
@@ -282,19 +302,21 @@ fn tridiagonalize(
         // p = S v over the columns of S = g[j+1.., j+1..], then
         // w = tau p - (tau^2/2)(v.p) v.
         w.fill(Lanes::splat(0.0));
+        let vf = flat(v);
         for c in j + 1..k {
-            axpy(w, *at(v, c), &g[rows(c)]);
+            axpy(w, vf[c], &g[rows(c)]);
         }
-        (0..=j).for_each(|i| *at(w, i) = 0.0);
+        flat_mut(w)[..=j].fill(0.0);
         let tau_lanes = Lanes::splat(tau);
         w.iter_mut().for_each(|x| *x = *x * tau_lanes);
         let kk = 0.5 * tau * block_dot(v, w);
         axpy(w, -kk, v);
         // S -= v w^T + w v^T.
+        let (v, w) = (&*v, &*w);
+        let (vf, wf) = (flat(v), flat(w));
         for c in j + 1..k {
-            let (vc, wc) = (*at(v, c), *at(w, c));
-            let (vc, wc) = (Lanes::splat(vc), Lanes::splat(wc));
-            for ((s, vr), wr) in g[rows(c)].iter_mut().zip(v.iter()).zip(w.iter()) {
+            let (vc, wc) = (Lanes::splat(vf[c]), Lanes::splat(wf[c]));
+            for ((s, vr), wr) in g[rows(c)].iter_mut().zip(v).zip(w) {
                 *s = *s - (*vr * wc + *wr * vc);
             }
         }
