@@ -516,11 +516,15 @@ fn swap_rows<const L: usize>(a: &mut [[f64; L]], n: usize, j: usize, pivots: &[u
         if p == j || pivots[..k].contains(&p) {
             continue;
         }
+        // Lane l of rows j and p exchanged by bit masks (all ones where
+        // the lane swaps): x ^ ((x ^ y) & mask) and y ^ ((x ^ y) & mask).
+        let mask = pivots.map(|q| if q == p { u64::MAX } else { 0 });
         let (upper, lower) = a.split_at_mut(p * n);
         for (x, y) in upper[j * n..(j + 1) * n].iter_mut().zip(&mut lower[..n]) {
             for l in 0..L {
-                let (u, v) = (x[l], y[l]);
-                (x[l], y[l]) = if pivots[l] == p { (v, u) } else { (u, v) };
+                let d = (x[l].to_bits() ^ y[l].to_bits()) & mask[l];
+                x[l] = f64::from_bits(x[l].to_bits() ^ d);
+                y[l] = f64::from_bits(y[l].to_bits() ^ d);
             }
         }
     }
