@@ -51,6 +51,10 @@ pub trait SupportedLaneCount: sealed::Sealed {
 
     /// Bit `i` set iff lane `i` is positive and finite (not NaN).
     fn positive_finite(v: Self::Vector) -> u32;
+
+    /// Lane `i` of `a` where bit `i` of `mask` is set, else of `b` (a
+    /// blend: every bit pattern passes unchanged).
+    fn select(mask: u32, a: Self::Vector, b: Self::Vector) -> Self::Vector;
 }
 
 mod sealed {
@@ -95,6 +99,12 @@ macro_rules! lane_count {
                 let above = v.simd_gt(<$vector>::splat(0.0));
                 let below = v.simd_lt(<$vector>::splat(f64::INFINITY));
                 (above & below).to_bitmask()
+            }
+
+            #[inline(always)]
+            fn select(mask: u32, a: $vector, b: $vector) -> $vector {
+                let ones = |i: usize| f64::from_bits(if mask >> i & 1 == 1 { u64::MAX } else { 0 });
+                <$vector>::new(std::array::from_fn(ones)).select(a, b)
             }
         }
     };
@@ -152,6 +162,12 @@ where
         let mut values = self.to_array();
         values[i] = value;
         *self = Self::new(values);
+    }
+
+    /// Lane `i` of `a` where bit `i` of `mask` is set, else of `b`.
+    #[inline(always)]
+    pub fn select(mask: u32, a: Self, b: Self) -> Self {
+        Lanes(LaneCount::<N>::select(mask, a.0, b.0))
     }
 
     /// The lanes as an array, to read and write in place.
@@ -454,5 +470,33 @@ mod tests {
         let want = pivots.map(crate::dynamics::tree_factorization::is_positive_pivot);
         assert_eq!(positive_definite(&f, 2), want);
         assert_eq!(want, [false, false, true, false, false, true, true, false]);
+    }
+
+    /// Every mask of 4 and of 8 lanes picks exactly its lanes, each bit
+    /// pattern (signed zero, NaN payload, infinity) passed unchanged.
+    #[test]
+    fn select_takes_the_masked_lanes_bit_for_bit() {
+        let a = [
+            -0.0,
+            f64::from_bits(0x7ff8_0000_dead_beef),
+            f64::INFINITY,
+            1.5,
+            5e-324,
+            -2.0,
+            0.0,
+            3.0,
+        ];
+        let b = [0.0, -1.0, f64::NEG_INFINITY, f64::NAN, 7.0, -0.0, 1e300, -3.0];
+        for mask in 0..256u32 {
+            let got = Lanes::<8>::select(mask, Lanes::new(a), Lanes::new(b)).to_array();
+            let four = Lanes::<4>::select(mask & 15, Lanes::from_fn(|i| a[i]), Lanes::from_fn(|i| b[i])).to_array();
+            for i in 0..8 {
+                let want = if mask >> i & 1 == 1 { a[i] } else { b[i] };
+                assert_eq!(got[i].to_bits(), want.to_bits(), "mask {mask:08b}, lane {i}");
+                if i < 4 {
+                    assert_eq!(four[i].to_bits(), want.to_bits(), "mask {:04b}, lane {i}", mask & 15);
+                }
+            }
+        }
     }
 }

@@ -13,7 +13,7 @@
 
 use std::ops::{Add, Div, Mul, Neg, Range, Sub};
 
-use spacearm_core::lanes::{LaneCount, Lanes, SupportedLaneCount, as_arrays, as_arrays_mut};
+use spacearm_core::lanes::{LaneCount, Lanes, SupportedLaneCount, as_arrays};
 
 use super::linalg::{Fixed, Size};
 
@@ -42,8 +42,8 @@ pub trait Real:
     /// `pivots` (`LANES` of them).
     fn pivot_rows(a: &[Self], n: usize, j: usize, pivots: &mut [usize]);
 
-    /// Swaps whole rows j and `pivots[l]` of `a` in each lane `l`.
-    fn swap_rows(a: &mut [Self], n: usize, j: usize, pivots: &[usize]);
+    /// Lane `l` of `a` where bit `l` of `mask` is set, else of `b`.
+    fn select(mask: u32, a: Self, b: Self) -> Self;
 }
 
 impl Real for f64 {
@@ -70,8 +70,8 @@ impl Real for f64 {
     }
 
     #[inline(always)]
-    fn swap_rows(a: &mut [f64], n: usize, j: usize, pivots: &[usize]) {
-        swap_rows::<1>(a.as_chunks_mut().0, n, j, pivots.try_into().expect("one pivot"));
+    fn select(mask: u32, a: f64, b: f64) -> f64 {
+        if mask & 1 == 1 { a } else { b }
     }
 }
 
@@ -102,8 +102,8 @@ where
     }
 
     #[inline(always)]
-    fn swap_rows(a: &mut [Self], n: usize, j: usize, pivots: &[usize]) {
-        swap_rows::<N>(as_arrays_mut(a), n, j, pivots.try_into().expect("N pivots"));
+    fn select(mask: u32, a: Self, b: Self) -> Self {
+        Lanes::select(mask, a, b)
     }
 }
 
@@ -476,7 +476,7 @@ fn factor_lu<T: Real>(a: &mut [T], n: impl Size, swaps: &mut [usize]) {
     for j in 0..n {
         let pivots = &mut swaps[j * lanes..(j + 1) * lanes];
         T::pivot_rows(a, n, j, pivots);
-        T::swap_rows(a, n, j, pivots);
+        swap_rows(a, n, j, pivots);
         let inv = T::splat(1.0) / a[j * n + j];
         a[j * n + j] = inv;
         let (upper, lower) = a.split_at_mut((j + 1) * n);
@@ -508,24 +508,22 @@ fn pivot_rows<const L: usize>(a: &[[f64; L]], n: usize, j: usize) -> [usize; L] 
     pivot
 }
 
-/// Swaps whole rows j and `pivots[l]` in lane `l` of `a` (multipliers
-/// included: P A = L U), each pivot row of some lane once for all lanes.
+/// Swaps whole rows j and `pivots[l]` in lane `l` of the row-major n x n
+/// `a` (multipliers included: P A = L U), each pivot row of some lane once
+/// for all lanes, by blends.
 #[inline(always)]
-fn swap_rows<const L: usize>(a: &mut [[f64; L]], n: usize, j: usize, pivots: &[usize; L]) {
+fn swap_rows<T: Real>(a: &mut [T], n: usize, j: usize, pivots: &[usize]) {
     for (k, &p) in pivots.iter().enumerate() {
         if p == j || pivots[..k].contains(&p) {
             continue;
         }
-        // Lane l of rows j and p exchanged by bit masks (all ones where
-        // the lane swaps): x ^ ((x ^ y) & mask) and y ^ ((x ^ y) & mask).
-        let mask = pivots.map(|q| if q == p { u64::MAX } else { 0 });
+        let mask = pivots
+            .iter()
+            .enumerate()
+            .fold(0, |m, (l, &q)| m | u32::from(q == p) << l);
         let (upper, lower) = a.split_at_mut(p * n);
         for (x, y) in upper[j * n..(j + 1) * n].iter_mut().zip(&mut lower[..n]) {
-            for l in 0..L {
-                let d = (x[l].to_bits() ^ y[l].to_bits()) & mask[l];
-                x[l] = f64::from_bits(x[l].to_bits() ^ d);
-                y[l] = f64::from_bits(y[l].to_bits() ^ d);
-            }
+            (*x, *y) = (T::select(mask, *y, *x), T::select(mask, *x, *y));
         }
     }
 }
