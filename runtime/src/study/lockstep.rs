@@ -24,9 +24,17 @@
 //! takes the next run of the study from a queue shared by the workers (lane
 //! refill). A lane without a run (the queue is empty) evaluates a copy of
 //! another lane's state, and its result is dropped.
+//!
+//! At the end of a study, a worker whose lanes have all finished while the
+//! queue is empty waits for work instead of leaving its core idle: a worker
+//! that still holds two runs or more hands half of them over, between two
+//! of their stages (a run is self-contained, so where it is stepped does
+//! not change its row). The study ends when every worker waits and no run
+//! is left to hand over.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Condvar, Mutex, PoisonError};
 
 use spacearm_core::lanes::{LaneCount, LaneStage, Lanes, SupportedLaneCount, as_arrays, as_arrays_mut};
 
@@ -93,8 +101,9 @@ pub struct Lockstep {
     pub dynamics: LaneDynamics,
 }
 
-/// A run driven stage by stage ([`RunCapture::stepped`]).
-pub trait SteppedRun {
+/// A run driven stage by stage ([`RunCapture::stepped`]); `Send`, so that
+/// a worker can hand it over to another between stages.
+pub trait SteppedRun: Send {
     /// The run's simulation.
     fn simulation(&self) -> &Simulation;
 
@@ -133,6 +142,7 @@ pub fn execute_in_lanes(
         next: AtomicUsize::new(0),
         finished,
         stopped: AtomicBool::new(false),
+        handover: Handover::new(threads.max(1)),
     };
     std::thread::scope(|scope| {
         let workers: Vec<_> = (0..threads.max(1))
@@ -165,13 +175,15 @@ struct Queue<'a> {
     finished: &'a OnFinished<'a>,
     /// `finished` failed: no run starts any more.
     stopped: AtomicBool,
+    /// Runs handed over by a busy worker to a waiting one.
+    handover: Handover<Lane<'a>>,
 }
 
-impl Queue<'_> {
+impl<'a> Queue<'a> {
     /// The next run that can be stepped, finishing (as a scalar run) those
     /// that cannot; `None` when the study has no run left or has stopped
     /// (or when `finished` failed: the error is returned).
-    fn next_stepped(&self) -> Result<Option<Lane<'_>>, StudyError> {
+    fn next_stepped(&self) -> Result<Option<Lane<'a>>, StudyError> {
         loop {
             if self.stopped.load(Ordering::Relaxed) {
                 return Ok(None);
@@ -201,6 +213,106 @@ impl Queue<'_> {
     }
 }
 
+/// Counts a worker that panicked as gone ([`Handover::leave`]) when it drops.
+struct Leaving<'h, T>(&'h Handover<T>);
+
+impl<T> Drop for Leaving<'_, T> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            self.0.leave();
+        }
+    }
+}
+
+/// The runs a busy worker hands over to a waiting one at the end of a
+/// study, and the workers waiting for them (generic over the run).
+struct Handover<T> {
+    threads: usize,
+    state: Mutex<Handed<T>>,
+    /// `state.waiting`, read without the lock at every round.
+    waiting: AtomicUsize,
+    /// Signalled when runs are handed over or the study is done.
+    wake: Condvar,
+}
+
+/// Runs handed over and not yet taken; waiting and panicked workers.
+struct Handed<T> {
+    runs: Vec<T>,
+    waiting: usize,
+    gone: usize,
+}
+
+impl<T> Handover<T> {
+    fn new(threads: usize) -> Self {
+        Handover {
+            threads,
+            state: Mutex::new(Handed {
+                runs: Vec::new(),
+                waiting: 0,
+                gone: 0,
+            }),
+            waiting: AtomicUsize::new(0),
+            wake: Condvar::new(),
+        }
+    }
+
+    /// The state, its lock taken (a worker that panicked holding it left it
+    /// consistent: every change is one push, one split or one count).
+    fn state(&self) -> std::sync::MutexGuard<'_, Handed<T>> {
+        self.state.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+
+    /// Whether a worker waits (a hint, without the lock).
+    fn someone_waits(&self) -> bool {
+        self.waiting.load(Ordering::Relaxed) > 0
+    }
+
+    /// Waits, with no run of its own, until runs are handed over (up to
+    /// `free` of them are returned) or every worker waits or is gone
+    /// (empty: the study is done).
+    fn wait_for_runs(&self, free: usize) -> Vec<T> {
+        let mut state = self.state();
+        state.waiting += 1;
+        loop {
+            if !state.runs.is_empty() {
+                state.waiting -= 1;
+                self.waiting.store(state.waiting, Ordering::Relaxed);
+                let keep = state.runs.len().saturating_sub(free);
+                return state.runs.split_off(keep);
+            }
+            self.waiting.store(state.waiting, Ordering::Relaxed);
+            if state.waiting + state.gone == self.threads {
+                self.wake.notify_all();
+                return Vec::new();
+            }
+            state = self.wake.wait(state).unwrap_or_else(PoisonError::into_inner);
+        }
+    }
+
+    /// Takes half of `runs` (if it holds two or more) for a waiting worker,
+    /// if one waits and no runs handed over are still to be taken.
+    fn hand_over(&self, runs: &mut [Option<T>]) {
+        let held = runs.iter().filter(|r| r.is_some()).count();
+        if held < 2 {
+            return;
+        }
+        let mut state = self.state();
+        if state.waiting == 0 || !state.runs.is_empty() {
+            return;
+        }
+        state
+            .runs
+            .extend(runs.iter_mut().rev().filter_map(Option::take).take(held / 2));
+        self.wake.notify_one();
+    }
+
+    /// A worker that panicked: the others no longer wait for it.
+    fn leave(&self) {
+        self.state().gone += 1;
+        self.wake.notify_all();
+    }
+}
+
 /// A run in a lane.
 struct Lane<'a> {
     params: super::SampledParameters,
@@ -214,7 +326,7 @@ where
 {
     queue: &'q Queue<'a>,
     kernels: LaneKernels<N>,
-    lanes: [Option<Lane<'q>>; N],
+    lanes: [Option<Lane<'a>>; N],
     /// The gathered q and eta of every lane, and the lane stage's outputs.
     q: Vec<Lanes<N>>,
     eta: Vec<Lanes<N>>,
@@ -265,12 +377,29 @@ where
     /// after it, the runs under way end and are written, and the first
     /// error is returned.
     fn run(mut self) -> Result<(), StudyError> {
+        let _leaving = Leaving(&self.queue.handover);
         loop {
             self.refill();
             if self.lanes.iter().all(Option::is_none) {
-                return self.error.map_or(Ok(()), Err);
+                let runs = self.queue.handover.wait_for_runs(N);
+                if runs.is_empty() {
+                    return self.error.map_or(Ok(()), Err);
+                }
+                self.place(runs);
+                continue;
+            }
+            if self.queue.handover.someone_waits() {
+                self.queue.handover.hand_over(&mut self.lanes);
             }
             self.round();
+        }
+    }
+
+    /// Puts `runs` (handed over) into empty lanes.
+    fn place(&mut self, runs: Vec<Lane<'a>>) {
+        let mut free = self.lanes.iter_mut().filter(|l| l.is_none());
+        for run in runs {
+            *free.next().expect("no more runs than empty lanes") = Some(run);
         }
     }
 
@@ -338,7 +467,7 @@ where
 
     /// `step` on the run of every lane (errors and panics caught), ending
     /// the runs it finishes or stops.
-    fn each_lane(&mut self, step: impl Fn(&mut (dyn SteppedRun + 'q)) -> Result<Progress, SimError>) {
+    fn each_lane(&mut self, step: impl Fn(&mut (dyn SteppedRun + 'a)) -> Result<Progress, SimError>) {
         for i in 0..N {
             let Some(lane) = self.lanes[i].as_mut() else { continue };
             let done = match guarded(|| step(&mut *lane.run)) {
@@ -587,5 +716,87 @@ where
 {
     for (d, s) in as_arrays_mut(dst).iter_mut().zip(src) {
         d[i] = *s;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::{Arc, mpsc};
+    use std::time::Duration;
+
+    use super::*;
+
+    /// `f` on its own thread; its result, or a failure if it takes more
+    /// than a few seconds (a worker that would wait for ever).
+    fn within_seconds<R: Send + 'static>(f: impl FnOnce() -> R + Send + 'static) -> mpsc::Receiver<R> {
+        let (send, receive) = mpsc::channel();
+        std::thread::spawn(move || send.send(f()));
+        receive
+    }
+
+    fn until_someone_waits(handover: &Handover<usize>) {
+        while !handover.someone_waits() {
+            std::thread::yield_now();
+        }
+    }
+
+    #[test]
+    fn a_waiting_worker_gets_half_of_the_runs_of_a_busy_one() {
+        let handover = Arc::new(Handover::new(2));
+        for (held, handed) in [
+            (vec![Some(1), Some(2), Some(3), None], vec![3]),
+            (vec![Some(1); 4], vec![1, 1]),
+        ] {
+            let waiter = Arc::clone(&handover);
+            let got = within_seconds(move || waiter.wait_for_runs(4));
+            until_someone_waits(&handover);
+            let mut runs = held.clone();
+            handover.hand_over(&mut runs);
+            let got = got.recv_timeout(Duration::from_secs(10)).expect("the waiter got runs");
+            assert_eq!(got, handed);
+            assert_eq!(runs.iter().flatten().count() + got.len(), held.iter().flatten().count());
+        }
+    }
+
+    #[test]
+    fn nothing_is_handed_over_to_nobody_or_while_runs_wait_to_be_taken() {
+        let handover = Handover::new(2);
+        let mut runs = vec![Some(1), Some(2)];
+        handover.hand_over(&mut runs);
+        assert_eq!(runs, [Some(1), Some(2)], "no worker waits");
+        let mut one = vec![Some(7), None];
+        handover.state().waiting = 1;
+        handover.hand_over(&mut one);
+        assert_eq!(one, [Some(7), None], "a single run is kept");
+        handover.hand_over(&mut runs);
+        assert_eq!(
+            (runs.as_slice(), handover.state().runs.clone()),
+            ([Some(1), None].as_slice(), vec![2])
+        );
+        let mut more = vec![Some(3), Some(4)];
+        handover.hand_over(&mut more);
+        assert_eq!(more, [Some(3), Some(4)], "a run handed over is still to be taken");
+    }
+
+    #[test]
+    fn the_study_ends_when_every_worker_waits_or_panicked() {
+        let handover = Arc::new(Handover::<usize>::new(3));
+        let first = Arc::clone(&handover);
+        let first = within_seconds(move || first.wait_for_runs(4));
+        let panicking = Arc::clone(&handover);
+        let panicked = std::thread::spawn(move || {
+            let _leaving = Leaving(&*panicking);
+            panic!("a worker that panics");
+        });
+        assert!(panicked.join().is_err());
+        let last = Arc::clone(&handover);
+        let last = within_seconds(move || last.wait_for_runs(4));
+        for done in [first, last] {
+            assert_eq!(
+                done.recv_timeout(Duration::from_secs(10))
+                    .expect("no worker waits for ever"),
+                Vec::<usize>::new()
+            );
+        }
     }
 }
