@@ -309,8 +309,13 @@ pub fn sin_cos<const K: usize, const N: usize>(x: [Lanes<N>; K]) -> ([Lanes<N>; 
 where
     LaneCount<N>: SupportedLaneCount,
 {
-    let pairs = x.map(|a| trig::sin_cos(a.to_array()));
-    (pairs.map(|p| Lanes::new(p.0)), pairs.map(|p| Lanes::new(p.1)))
+    let (mut s, mut c) = ([Lanes::splat(0.0); K], [Lanes::splat(0.0); K]);
+    let (sf, cf) = (
+        as_arrays_mut(&mut s).as_flattened_mut(),
+        as_arrays_mut(&mut c).as_flattened_mut(),
+    );
+    trig::sin_cos_into(as_arrays(&x).as_flattened(), sf, cf);
+    (s, c)
 }
 
 /// Per lane, whether tree factors (the layout of

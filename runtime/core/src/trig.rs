@@ -49,14 +49,31 @@ pub fn sin_cos<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
     for i in 0..N {
         (s[i], c[i]) = reduced_sin_cos(x[i]);
     }
+    fall_back(&x, &mut s, &mut c);
+    (s, c)
+}
+
+/// [`sin_cos`] of a slice of angles, into `s` and `c` (as long as `x`): one
+/// call for the angles of all lanes.
+#[inline]
+pub fn sin_cos_into(x: &[f64], s: &mut [f64], c: &mut [f64]) {
+    let (s, c) = (&mut s[..x.len()], &mut c[..x.len()]);
+    for ((x, s), c) in x.iter().zip(s.iter_mut()).zip(c.iter_mut()) {
+        (*s, *c) = reduced_sin_cos(*x);
+    }
+    fall_back(x, s, c);
+}
+
+/// `f64::sin_cos` of the angles the fast path does not reduce.
+#[inline(always)]
+fn fall_back(x: &[f64], s: &mut [f64], c: &mut [f64]) {
     if x.iter().any(|v| !in_fast_range(*v)) {
-        for i in 0..N {
-            if !in_fast_range(x[i]) {
-                (s[i], c[i]) = x[i].sin_cos();
+        for ((x, s), c) in x.iter().zip(s.iter_mut()).zip(c.iter_mut()) {
+            if !in_fast_range(*x) {
+                (*s, *c) = x.sin_cos();
             }
         }
     }
-    (s, c)
 }
 
 /// Whether the fast path reduces `x` (false for NaN).
