@@ -183,7 +183,8 @@ impl SingularityMonitor {
         // the rows would sum: W columns at a time, one partial sum each.
         let (p0, rest) = self.partial.split_at_mut(nb);
         let (p1, rest) = rest.split_at_mut(nb);
-        let (p2, p3) = rest.split_at_mut(nb);
+        let (p2, rest) = rest.split_at_mut(nb);
+        let p3 = &mut rest[..nb];
         let full = n - n % W;
         let (columns, tail) = self.columns.split_at(full * nb);
         for (g, row) in self.gram.chunks_exact_mut(nb).zip(a.chunks_exact(n)) {
@@ -256,6 +257,16 @@ fn flat_mut(v: &mut [Block]) -> &mut [f64] {
     as_arrays_mut(v).as_flattened_mut()
 }
 
+/// Zeroes the first `count` entries of a blocked vector: a blend per block
+/// (no call for a short fill of a length known only at run time).
+#[inline]
+fn zero_head(v: &mut [Block], count: usize) {
+    for (b, x) in v.iter_mut().enumerate() {
+        let zeroed = count.saturating_sub(b * W).min(W);
+        *x = Lanes::select((1 << zeroed) - 1, Lanes::splat(0.0), *x);
+    }
+}
+
 /// Entry `i` of a blocked vector, to write.
 #[inline]
 fn at(v: &mut [Block], i: usize) -> &mut f64 {
@@ -284,7 +295,7 @@ fn tridiagonalize(
     for j in 0..k.saturating_sub(2) {
         // x = g[j+1.., j]; reflect it onto alpha e_1.
         v.copy_from_slice(&g[rows(j)]);
-        flat_mut(v)[..=j].fill(0.0);
+        zero_head(v, j + 1);
         let norm = block_dot(v, v).sqrt();
         if norm == 0.0 {
             off2[j] = 0.0;
@@ -306,7 +317,7 @@ fn tridiagonalize(
         for c in j + 1..k {
             axpy(w, vf[c], &g[rows(c)]);
         }
-        flat_mut(w)[..=j].fill(0.0);
+        zero_head(w, j + 1);
         let tau_lanes = Lanes::splat(tau);
         w.iter_mut().for_each(|x| *x = *x * tau_lanes);
         let kk = 0.5 * tau * block_dot(v, w);
@@ -458,6 +469,20 @@ mod tests {
                     (got - want).abs() <= 1e-10 * want,
                     "gap {gap}, step {step}: {got} vs {want}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn zero_head_zeroes_exactly_the_first_entries() {
+        for count in 0..=13 {
+            let mut v: Vec<Block> = (0..3)
+                .map(|b| Lanes::from_fn(|i| -(1.0 + (b * W + i) as f64)))
+                .collect();
+            zero_head(&mut v, count);
+            for (i, x) in flat(&v).iter().enumerate() {
+                let want = if i < count { 0.0 } else { -(1.0 + i as f64) };
+                assert_eq!(x.to_bits(), want.to_bits(), "count {count}, entry {i}");
             }
         }
     }
