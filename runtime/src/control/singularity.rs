@@ -176,7 +176,7 @@ impl SingularityMonitor {
         let (k, n, nb) = (self.rows, self.cols, nb.get());
         for (i, row) in a.chunks_exact(n).enumerate() {
             for (column, x) in self.columns.chunks_exact_mut(nb).zip(row) {
-                *at(column, i) = *x;
+                flat_mut(column)[i] = *x;
             }
         }
         // In W partial sums over the columns (c mod W), as a dot product of
@@ -207,7 +207,7 @@ impl SingularityMonitor {
                 axpy(g, *x, column);
             }
         }
-        let trace: f64 = (0..k).map(|i| *at(&mut self.gram[i * nb..], i)).sum();
+        let trace: f64 = (0..k).map(|i| flat(&self.gram[i * nb..])[i]).sum();
         if trace == 0.0 || !trace.is_finite() {
             return trace;
         }
@@ -265,12 +265,6 @@ fn zero_head(v: &mut [Block], count: usize) {
         let zeroed = count.saturating_sub(b * W).min(W);
         *x = Lanes::select((1 << zeroed) - 1, Lanes::splat(0.0), *x);
     }
-}
-
-/// Entry `i` of a blocked vector, to write.
-#[inline]
-fn at(v: &mut [Block], i: usize) -> &mut f64 {
-    &mut as_arrays_mut(v)[i / W][i % W]
 }
 
 /// Householder reduction of the symmetric `k x k` matrix `g` (whole,
@@ -333,10 +327,10 @@ fn tridiagonalize(
         }
     }
     for (i, d) in diag.iter_mut().enumerate().take(k) {
-        *d = *at(&mut g[i * nb..], i);
+        *d = flat(&g[i * nb..])[i];
     }
     if k >= 2 {
-        let last = *at(&mut g[(k - 2) * nb..], k - 1);
+        let last = flat(&g[(k - 2) * nb..])[k - 1];
         off2[k - 2] = last * last;
     }
 }
