@@ -56,7 +56,7 @@ pub struct Args {
     /// Step limit of one run (overrides `study.limits.steps`); reproducible, unlike the wall-time limit.
     #[arg(long, value_name = "STEPS", value_parser = clap::value_parser!(u64).range(1..))]
     pub max_steps: Option<u64>,
-    /// Captures per thread advanced in lockstep on SIMD lanes: auto (the default: 4 with the generated backend when the robot has lane functions, the build has 256-bit vectors (AVX2) and the study has at least 4 runs to do per thread; else 1), 1 (one at a time), 4 or 8. Every run gives the same row, bit for bit, at any lane count, so the choice changes only the speed (measured figures: README, "Lanes in a study"). Under lanes a run's wall time, for its wall-time limit, is its thread's over the lane count. 4 and 8 need --backend generated; runs that are not captures run one at a time.
+    /// Captures per thread advanced in lockstep on SIMD lanes: auto (the default, with the generated backend when the robot has lane functions: 8 when the build has 512-bit vectors (AVX-512) and the study has at least 8 runs to do per thread, else 4 when it has 256-bit ones (AVX2) and at least 4 runs per thread; else 1), 1 (one at a time), 4 or 8. Every run gives the same row, bit for bit, at any lane count, so the choice changes only the speed (measured figures: README, "Lanes in a study"). Under lanes a run's wall time, for its wall-time limit, is its thread's over the lane count. 4 and 8 need --backend generated; runs that are not captures run one at a time.
     #[arg(long, value_name = "1|4|8|auto", default_value = "auto", value_parser = parse_lanes)]
     pub lanes: LaneCount,
 }
@@ -64,7 +64,7 @@ pub struct Args {
 /// The `--lanes` of a study.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LaneCount {
-    /// 4 where lanes pay (see [`Args::lanes`]), else 1.
+    /// 8 or 4 where lanes pay (see [`Args::lanes`]), else 1.
     Auto,
     /// This many.
     Exactly(usize),
@@ -78,10 +78,22 @@ fn parse_lanes(s: &str) -> Result<LaneCount, String> {
     }
 }
 
-/// Whether `--lanes auto` gives 4 lanes: 256-bit vectors in the build and at
-/// least 4 runs to do per thread (fewer would leave lanes idle).
-fn auto_lanes(runs: usize, threads: usize) -> bool {
-    cfg!(target_feature = "avx2") && runs >= 4 * threads
+/// The lanes of `--lanes auto` (1: none): as many as one vector register
+/// of the build holds (8 with AVX-512, 4 with AVX2), if the study has that
+/// many runs to do per thread (fewer would leave lanes idle), else 4 if it
+/// has 4 per thread.
+fn auto_lanes(runs: usize, threads: usize) -> usize {
+    let widest = if cfg!(target_feature = "avx512f") {
+        8
+    } else if cfg!(target_feature = "avx2") {
+        4
+    } else {
+        1
+    };
+    [8, 4]
+        .into_iter()
+        .find(|&n| n <= widest && runs >= n * threads)
+        .unwrap_or(1)
 }
 
 /// The lane functions of the study's robot for `--lanes` and `runs` runs to
@@ -94,8 +106,13 @@ fn lane_dynamics(study: &Study, args: &Args, runs: usize, threads: usize) -> Res
         .robot
         .name;
     let generated = args.backend == Backend::Generated;
+    let auto = if generated && generated::find_lanes::<4>(&robot).is_some() {
+        auto_lanes(runs, threads)
+    } else {
+        1
+    };
     let lanes = match args.lanes {
-        LaneCount::Auto if generated && auto_lanes(runs, threads) && generated::find_lanes::<4>(&robot).is_some() => 4,
+        LaneCount::Auto if auto > 1 => auto,
         LaneCount::Auto | LaneCount::Exactly(1) => return Ok(None),
         LaneCount::Exactly(n) if !generated => {
             return Err(CliError::Input(format!(
@@ -471,4 +488,30 @@ pub(super) fn report(s: &Summary, dir: &Path, files: &[PathBuf]) -> String {
         .collect();
     out += &format!("wrote {}/: {}\n", dir.display(), names.join(", "));
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::auto_lanes;
+
+    #[test]
+    fn auto_lanes_fill_a_vector_register_without_idle_lanes() {
+        for threads in 1..=4 {
+            for runs in 0..=40 {
+                let n = auto_lanes(runs, threads);
+                assert!(
+                    [1, 4, 8].contains(&n) && (n == 1 || runs >= n * threads),
+                    "{runs} runs, {threads} threads: {n}"
+                );
+            }
+        }
+        let widest = match (cfg!(target_feature = "avx512f"), cfg!(target_feature = "avx2")) {
+            (true, _) => 8,
+            (false, true) => 4,
+            _ => 1,
+        };
+        assert_eq!(auto_lanes(16, 2), widest);
+        assert_eq!(auto_lanes(12, 2), widest.min(4));
+        assert_eq!(auto_lanes(7, 2), 1);
+    }
 }
