@@ -47,6 +47,20 @@ impl GeneratedRobot {
         let tables: [&'static dyn std::any::Any; 2] = [&self.lanes4, &self.lanes8];
         tables.into_iter().find_map(|t| t.downcast_ref())
     }
+
+    /// The description it was generated from, parsed once per process
+    /// (each run of a study sets up its dynamics against it).
+    pub fn description(&'static self) -> &'static RobotDescription {
+        static PARSED: std::sync::LazyLock<Vec<std::sync::OnceLock<RobotDescription>>> =
+            std::sync::LazyLock::new(|| ROBOTS.iter().map(|_| std::sync::OnceLock::new()).collect());
+        let index = ROBOTS
+            .iter()
+            .position(|r| std::ptr::eq(r, self))
+            .expect("a built-in robot is in ROBOTS");
+        PARSED[index].get_or_init(|| {
+            RobotDescription::from_yaml(self.yaml, self.source).expect("built-in descriptions are valid")
+        })
+    }
 }
 
 /// Why generated code cannot serve a description.
@@ -91,8 +105,7 @@ impl GeneratedDynamics {
             name: desc.name.clone(),
             available: ROBOTS.iter().map(|r| r.name).collect::<Vec<_>>().join(", "),
         })?;
-        let built = RobotDescription::from_yaml(robot.yaml, robot.source).expect("built-in descriptions are valid");
-        if &built != desc {
+        if robot.description() != desc {
             return Err(NotBuiltIn::Changed {
                 name: desc.name.clone(),
                 file: robot.source,

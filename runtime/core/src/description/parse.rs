@@ -7,7 +7,9 @@
 //! zeros. The raw structs are then converted to the public types and checked
 //! by [`super::validate`].
 
+use std::collections::VecDeque;
 use std::path::Path;
+use std::sync::{Mutex, PoisonError};
 
 use serde::Deserialize;
 use serde::de::{self, Deserializer, Visitor};
@@ -29,7 +31,26 @@ impl RobotDescription {
         }
         let file = path.as_ref().display().to_string();
         let text = std::fs::read_to_string(path.as_ref()).map_err(|source| DescriptionError::io(&file, source))?;
-        Self::from_yaml(&text, &file)
+        Self::from_yaml_recalled(&text, &file)
+    }
+
+    /// [`from_yaml`](Self::from_yaml), remembered for the last few files
+    /// read (by name and text, so an edited file is parsed again): each run
+    /// of a study parses its scenario, whose robot file is the same for all.
+    fn from_yaml_recalled(text: &str, file: &str) -> Result<Self, DescriptionError> {
+        const KEPT: usize = 8;
+        static PARSED: Mutex<VecDeque<(String, String, RobotDescription)>> = Mutex::new(VecDeque::new());
+        let parsed = || PARSED.lock().unwrap_or_else(PoisonError::into_inner);
+        if let Some((_, _, robot)) = parsed().iter().find(|(f, t, _)| f == file && t == text) {
+            return Ok(robot.clone());
+        }
+        let robot = Self::from_yaml(text, file)?;
+        let mut kept = parsed();
+        if kept.len() == KEPT {
+            kept.pop_front();
+        }
+        kept.push_back((file.to_owned(), text.to_owned(), robot.clone()));
+        Ok(robot)
     }
 
     /// Parses and validates a description given as YAML text; `file` names it
@@ -254,6 +275,25 @@ arms:
         assert_eq!(elbow.joint.rpy[2], Angle::pi_fraction(1, 2).unwrap());
         assert_eq!(elbow.body.inertia.iyy, 0.2);
         assert_eq!(robot.arms[0].tip.xyz, [0.6, 0.0, 0.0]);
+    }
+
+    /// A file read again gives its description again, and an edited file
+    /// (or a bad one) is not answered from what was read before.
+    #[test]
+    fn a_file_read_again_is_parsed_again_when_it_changed() {
+        let path = std::env::temp_dir().join(format!("spacearm_recalled_{}.yaml", std::process::id()));
+        let read = |text: &str| {
+            std::fs::write(&path, text).unwrap();
+            RobotDescription::from_file(&path)
+        };
+        let good = RobotDescription::from_yaml(GOOD, "good.yaml").unwrap();
+        assert_eq!(read(GOOD).unwrap(), good);
+        assert_eq!(read(GOOD).unwrap(), good);
+        let heavier = read(&good_with("mass: 100.0", "mass: 120.0")).unwrap();
+        assert_eq!(heavier.total_mass(), 128.0);
+        assert!(read(&good_with("mass: 100.0", "mass: -1.0")).is_err());
+        assert_eq!(read(GOOD).unwrap(), good);
+        std::fs::remove_file(&path).unwrap();
     }
 
     #[test]
