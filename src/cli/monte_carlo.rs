@@ -78,21 +78,23 @@ fn parse_lanes(s: &str) -> Result<LaneCount, String> {
     }
 }
 
-/// The lanes of `--lanes auto` (1: none): as many as one vector register
-/// of the build holds (8 with AVX-512, 4 with AVX2), if the study has that
-/// many runs to do per thread (fewer would leave lanes idle), else 4 if it
-/// has 4 per thread.
+/// The f64s one vector register of the build holds: 8 with AVX-512, 4
+/// with AVX2 (1: no lanes pay).
+const VECTOR_LANES: usize = if cfg!(target_feature = "avx512f") {
+    8
+} else if cfg!(target_feature = "avx2") {
+    4
+} else {
+    1
+};
+
+/// The lanes of `--lanes auto` (1: none): [`VECTOR_LANES`] if the study has
+/// that many runs to do per thread (fewer would leave lanes idle), else 4
+/// if it has 4 per thread.
 fn auto_lanes(runs: usize, threads: usize) -> usize {
-    let widest = if cfg!(target_feature = "avx512f") {
-        8
-    } else if cfg!(target_feature = "avx2") {
-        4
-    } else {
-        1
-    };
     [8, 4]
         .into_iter()
-        .find(|&n| n <= widest && runs >= n * threads)
+        .find(|&n| n <= VECTOR_LANES && runs >= n * threads)
         .unwrap_or(1)
 }
 
@@ -492,7 +494,7 @@ pub(super) fn report(s: &Summary, dir: &Path, files: &[PathBuf]) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::auto_lanes;
+    use super::{VECTOR_LANES, auto_lanes};
 
     #[test]
     fn auto_lanes_fill_a_vector_register_without_idle_lanes() {
@@ -505,13 +507,8 @@ mod tests {
                 );
             }
         }
-        let widest = match (cfg!(target_feature = "avx512f"), cfg!(target_feature = "avx2")) {
-            (true, _) => 8,
-            (false, true) => 4,
-            _ => 1,
-        };
-        assert_eq!(auto_lanes(16, 2), widest);
-        assert_eq!(auto_lanes(12, 2), widest.min(4));
+        assert_eq!(auto_lanes(16, 2), VECTOR_LANES);
+        assert_eq!(auto_lanes(12, 2), VECTOR_LANES.min(4));
         assert_eq!(auto_lanes(7, 2), 1);
     }
 }

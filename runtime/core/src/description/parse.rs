@@ -41,15 +41,24 @@ impl RobotDescription {
         const KEPT: usize = 8;
         static PARSED: Mutex<VecDeque<(String, String, RobotDescription)>> = Mutex::new(VecDeque::new());
         let parsed = || PARSED.lock().unwrap_or_else(PoisonError::into_inner);
-        if let Some((_, _, robot)) = parsed().iter().find(|(f, t, _)| f == file && t == text) {
-            return Ok(robot.clone());
+        let recall = |kept: &VecDeque<(String, String, RobotDescription)>| {
+            kept.iter()
+                .find(|(f, t, _)| f == file && t == text)
+                .map(|(_, _, robot)| robot.clone())
+        };
+        if let Some(robot) = recall(&parsed()) {
+            return Ok(robot);
         }
+        // Parsed without the lock, so other threads' reads do not wait; a
+        // thread that parsed the same file meanwhile has kept it already.
         let robot = Self::from_yaml(text, file)?;
         let mut kept = parsed();
-        if kept.len() == KEPT {
-            kept.pop_front();
+        if recall(&kept).is_none() {
+            if kept.len() == KEPT {
+                kept.pop_front();
+            }
+            kept.push_back((file.to_owned(), text.to_owned(), robot.clone()));
         }
-        kept.push_back((file.to_owned(), text.to_owned(), robot.clone()));
         Ok(robot)
     }
 
