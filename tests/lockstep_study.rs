@@ -120,6 +120,64 @@ fn rows_and_histories_are_the_same_bytes_at_1_4_and_8_lanes_on_1_and_2_threads()
     );
 }
 
+/// Lanes whose controllers take the tail on lanes (Jh* square, no damping)
+/// and lanes that damp it (a threshold above the arms' smallest singular
+/// value, `action: damped`: their controllers solve it themselves) in one
+/// study give the scalar path's rows.
+#[test]
+fn damped_and_exact_lanes_in_one_study_give_the_scalar_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let dir = dir.path();
+    let base = common::workspace().join("scenarios/capture.yaml");
+    let text = format!(
+        "extends: {}
+name: lockstep_damped
+duration: 0.3
+controller:
+  impedance:
+    singularity: {{threshold: 1.0e-3, action: damped, damping: 0.05}}
+study:
+  parameters:
+    target.spin_rate_deg_s: {{uniform: {{min: 2.0, max: 10.0}}}}
+    controller.impedance.singularity.threshold: [1.0e-3, 0.5]
+",
+        base.display()
+    );
+    let file = dir.join("damped.yaml");
+    std::fs::write(&file, text).unwrap();
+    let file = file.to_str().unwrap();
+    let common = ["--runs", "6", "--seed", "5"];
+    study(
+        dir,
+        &[&[file][..], &common, &["--lanes", "1", "--out", "scalar"]].concat(),
+    );
+    let rows = String::from_utf8(bytes(dir.join("scalar/runs.csv"))).unwrap();
+    let sigma = rows
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|c| c == "min_singular_value_jh");
+    let sigma = sigma.expect("a sigma_min column");
+    let damped = rows.lines().skip(1).filter(|row| {
+        let cols: Vec<&str> = row.split(',').collect();
+        cols.contains(&"0.5") && cols[sigma].parse::<f64>().is_ok_and(|s| s < 0.5)
+    });
+    assert!(damped.count() > 0, "no run was damped:\n{rows}");
+    assert!(!rows.contains("nearly singular"), "a damped run stopped:\n{rows}");
+    for lanes in ["4", "8"] {
+        let out = format!("l{lanes}");
+        study(
+            dir,
+            &[&[file][..], &common, &["--lanes", lanes, "--out", &out]].concat(),
+        );
+        assert!(
+            bytes(dir.join("scalar/runs.csv")) == bytes(dir.join(&out).join("runs.csv")),
+            "runs.csv differs at {lanes} lanes"
+        );
+    }
+}
+
 #[test]
 fn a_study_resumed_with_lanes_has_the_rows_of_one_scalar_run() {
     let dir = tempfile::tempdir().unwrap();

@@ -25,7 +25,7 @@ perf report -i "$work/perf.data" --no-children --stdio --sort symbol 2>/dev/null
         share = $1; sub("%", "", share); sym = $0
         if (sym ~ /singularity/) part = "singularity monitor (sigma_min of Jh*)"
         else if (sym ~ /spacearm_generated|spacearm_core::dynamics|tree_factorization|spacearm_core::trig/) part = "dynamics (generated stage, solves, J eta, J^T w)"
-        else if (sym ~ /control::impedance|control::linalg|control::reduction|control::rotation|control::base|supply_reductions|atan2|nalgebra::linalg/) part = "control law (impedance, jets)"
+        else if (sym ~ /control::impedance|control::linalg|control::reduction|control::rotation|control::base|control::tail|supply_reductions|tail_on_lanes|atan2|nalgebra::linalg/) part = "control law (impedance, jets)"
         else if (sym ~ /capture::(target|grasp|sequence|sensor)|__sincos|__cos|__ieee754_log|__exp|rand_chacha/) part = "target, contact, sensors"
         else if (sym ~ /capture::metrics|sim::log|Recorder|study::retain/) part = "metrics and logging"
         else if (sym ~ /study::lockstep/) part = "lanes: gather and scatter"

@@ -56,10 +56,11 @@ use std::ops::Range;
 use nalgebra::{Matrix3, Vector3, Vector6};
 
 use super::linalg;
-use super::reduction::{BLOCK, LaneReduction, Reduction};
+use super::reduction::{Failures, LaneReduction, Reduction};
 use super::rotation::{left_jacobian, left_jacobian_inverse, left_jacobian_inverse_rate, rotation_vector};
 use super::singularity::SingularityMonitor;
-use super::{ControlError, ControlInput, JointController, TipReference};
+use super::tail::{self, TailInput, TailScratch};
+use super::{ControlError, ControlInput, JointController, PendingTail, TipReference};
 use crate::model::Model;
 use crate::snapshot::TipMotion;
 
@@ -174,23 +175,18 @@ impl TipDeviation {
 /// Preallocated matrices of one control evaluation (row-major).
 #[derive(Debug, Clone)]
 struct Workspace {
-    /// Hb^-1 u.
-    hb_inv_u: [f64; 6],
     /// Hb = L L^T, X = Hb^-1 Hbm, Jh* and its factors.
     reduction: Reduction<f64>,
-    /// `reduction` was supplied for the next evaluation
-    /// ([`JointController::supply_reduction`]).
-    supplied: bool,
+    /// Where `reduction` came from for the next evaluation.
+    supply: Supply,
+    /// J^T Fh_b, q'' and Hb^-1 u.
+    tail: TailScratch<f64>,
     /// The elimination of a square Jh* met a zero pivot.
     elimination_failed: bool,
     /// b, then r; k.
     r: Vec<f64>,
-    /// q'', n.
-    qdd: Vec<f64>,
     /// Measured tip wrenches, base-frame components.
-    fh_b: Vec<Vector6<f64>>,
-    /// Their generalised force, sum over arms of J^T Fh_b; 6 + n.
-    jt_fh: Vec<f64>,
+    fh_b: Vec<[f64; 6]>,
     /// Desired inertial tip accelerations a_d.
     accel: Vec<Vector6<f64>>,
     /// The tips' deviations from their references.
@@ -198,6 +194,26 @@ struct Workspace {
     /// Cholesky factor of Jh* Jh*^T (+ l^2 I), k x k.
     y: Vec<f64>,
 }
+
+/// Where the reduction of an evaluation comes from
+/// ([`JointController::supply_reduction`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+enum Supply {
+    /// The evaluation computes it.
+    #[default]
+    None,
+    /// Supplied whole, with what failed and the policy's decision on it.
+    Whole(Failures, Option<Decision>),
+    /// Only Jh* was supplied: the policy found Jh* square, regular and
+    /// undamped, and the caller evaluates the tail on lanes.
+    Tail,
+    /// The tail was left to the caller, who has not written the torques yet.
+    Pending,
+}
+
+/// The policy's decision on sigma_min(Jh*): the damping l^2 (0: exact
+/// inversion), or the sigma below the threshold at which to stop.
+type Decision = Result<f64, f64>;
 
 /// What the controller knows of sigma_min(Jh*) at the last evaluation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -216,8 +232,6 @@ pub struct ImpedanceController {
     config: ImpedanceConfig,
     /// Task rows of each arm in Jh*.
     rows: Vec<Range<usize>>,
-    /// Joints of each arm.
-    joints: Vec<Range<usize>>,
     ws: Workspace,
     /// The monitor and what it knows; interior mutability lets a logger
     /// ask for the exact sigma through `&self`.
@@ -260,14 +274,12 @@ impl ImpedanceController {
         let n = model.dof();
         let joints: Vec<_> = model.arms.iter().map(|a| a.joints.clone()).collect();
         let ws = Workspace {
-            hb_inv_u: [0.0; 6],
-            reduction: Reduction::new(rows.clone(), joints.clone(), n),
-            supplied: false,
+            reduction: Reduction::new(rows.clone(), joints, n),
+            supply: Supply::None,
+            tail: TailScratch::new(n),
             elimination_failed: false,
             r: vec![0.0; k],
-            qdd: vec![0.0; n],
-            fh_b: vec![Vector6::zeros(); model.arms.len()],
-            jt_fh: vec![0.0; model.nv()],
+            fh_b: vec![[0.0; 6]; model.arms.len()],
             accel: vec![Vector6::zeros(); model.arms.len()],
             deviations: Vec::with_capacity(model.arms.len()),
             y: vec![0.0; k * k],
@@ -275,7 +287,6 @@ impl ImpedanceController {
         Ok(ImpedanceController {
             config,
             rows,
-            joints,
             ws,
             monitor: RefCell::new(SingularityMonitor::new(k, n)),
             sigma: Cell::new(Sigma::Unknown),
@@ -323,7 +334,7 @@ impl ImpedanceController {
             self.ws.deviations.push(dev);
             let acc = self.desired_acceleration(a, &dev, &input.references[a], &input.tip_wrenches[a]);
             self.ws.accel[a] = acc;
-            self.ws.fh_b[a] = s.to_base(&input.tip_wrenches[a]);
+            self.ws.fh_b[a] = s.to_base(&input.tip_wrenches[a]).into();
             let twist = &s.tips[a].twist_base;
             let lin = rt * acc.fixed_rows::<3>(0) - w0.cross(&twist.fixed_rows::<3>(0));
             let ang = rt * acc.fixed_rows::<3>(3) - w0.cross(&twist.fixed_rows::<3>(3));
@@ -334,44 +345,32 @@ impl ImpedanceController {
         }
     }
 
-    /// Step 3 (partition): Hb = L L^T, X = Hb^-1 Hbm and Jh* = Jm - Jb X
-    /// ([`Reduction`], unless supplied), u = Fb + Jb^T Fh_b - cb and
-    /// r -= Jb Hb^-1 u. H* is never formed (see [`Self::torques_from`]).
-    fn reduce(&mut self, input: &ControlInput<'_>) -> Result<(), ControlError> {
-        let s = input.snapshot;
-        let ws = &mut self.ws;
-        if !std::mem::take(&mut ws.supplied) {
-            let jacobians = s.jacobians.iter().map(|j| (j.base.as_slice(), j.joints.as_slice()));
-            ws.reduction.compute(s.m.as_slice(), jacobians);
-        }
-        let failures = ws.reduction.failures(0);
+    /// The reduction of the evaluation (Hb = L L^T, X = Hb^-1 Hbm,
+    /// Jh* = Jm - Jb X, [`Reduction`]), computed unless supplied; the
+    /// policy's decision, made unless made at the supply; the base-inertia
+    /// check first.
+    fn reduce(&mut self, input: &ControlInput<'_>) -> Result<(Decision, bool), ControlError> {
+        let (failures, decision, tail) = match std::mem::take(&mut self.ws.supply) {
+            // (Pending: a tail that was never finished; nothing supplied since.)
+            Supply::None | Supply::Pending => {
+                let s = input.snapshot;
+                let jacobians = s.jacobians.iter().map(|j| (j.base.as_slice(), j.joints.as_slice()));
+                self.ws.reduction.compute(s.m.as_slice(), jacobians);
+                (self.ws.reduction.failures(0), None, false)
+            }
+            Supply::Whole(failures, decision) => (failures, decision, false),
+            Supply::Tail => (Failures::default(), Some(Ok(0.0)), true),
+        };
         if failures.base_inertia {
             return Err(ControlError::BaseInertia { t: input.t });
         }
-        ws.elimination_failed = failures.elimination;
-        ws.jt_fh.fill(0.0);
-        for ((jac, fh), joints) in s.jacobians.iter().zip(&ws.fh_b).zip(&self.joints) {
-            jac.add_transpose_mul(fh, joints.clone(), &mut ws.jt_fh);
-        }
-        let mut u: [f64; 6] = [0.0; 6];
-        for (c, u) in u.iter_mut().enumerate() {
-            *u = input.base_wrench[c] + ws.jt_fh[c] - s.c[c];
-        }
-        ws.reduction.solve_base(&mut u);
-        ws.hb_inv_u = u;
-        for (jac, rows) in s.jacobians.iter().zip(&self.rows) {
-            let jb_u = Reduction::base_to_tip(jac.base.as_slice(), &u);
-            for (r, jb_u) in ws.r[rows.clone()].iter_mut().zip(jb_u) {
-                *r -= jb_u;
-            }
-        }
-        Ok(())
+        self.ws.elimination_failed = failures.elimination;
+        Ok((decision.unwrap_or_else(|| self.decide()), tail))
     }
 
-    /// Solves Jh* q'' = r (into `ws.qdd`), handling near-singularity: the
-    /// policy acts on the exact sigma_min, which is computed only when the
-    /// monitor's lower bound falls below the threshold.
-    fn solve_task(&mut self, t: f64) -> Result<(), ControlError> {
+    /// The policy on sigma_min(Jh*): the exact sigma_min is computed only
+    /// when the monitor's lower bound falls below the threshold.
+    fn decide(&mut self) -> Decision {
         let policy = self.config.singularity;
         let jh = self.ws.reduction.jh();
         let monitor = self.monitor.get_mut();
@@ -382,42 +381,46 @@ impl ImpedanceController {
             Sigma::Exact(monitor.exact(jh))
         };
         self.sigma.set(sigma);
+        match sigma {
+            Sigma::Exact(sigma) if sigma < policy.threshold => match policy.action {
+                SingularityAction::Stop => Err(sigma),
+                SingularityAction::Damped { damping } => {
+                    Ok(damping * damping * (1.0 - (sigma / policy.threshold).powi(2)))
+                }
+            },
+            _ => Ok(0.0),
+        }
+    }
+
+    /// Solves Jh* q'' = r (into `ws.tail.qdd`) with damping l^2 = `lambda2`:
+    /// by the LU factors when Jh* is square and l = 0, else by the
+    /// minimum-norm (damped) least squares.
+    fn solve_task(&mut self, t: f64, lambda2: f64) -> Result<(), ControlError> {
+        self.damping = lambda2.sqrt();
         let singular = |sigma| ControlError::Singular {
             t,
             sigma,
-            threshold: policy.threshold,
+            threshold: self.config.singularity.threshold,
         };
-        let mut lambda2 = 0.0;
-        if let Sigma::Exact(sigma) = sigma
-            && sigma < policy.threshold
-        {
-            match policy.action {
-                SingularityAction::Stop => return Err(singular(sigma)),
-                SingularityAction::Damped { damping } => {
-                    lambda2 = damping * damping * (1.0 - (sigma / policy.threshold).powi(2));
-                }
-            }
-        }
-        self.damping = lambda2.sqrt();
         let ws = &mut self.ws;
-        let (k, n) = (ws.r.len(), ws.qdd.len());
-        let jh = ws.reduction.jh();
+        let (k, n) = (ws.r.len(), ws.tail.qdd.len());
         if lambda2 == 0.0 && k == n {
             if ws.elimination_failed {
                 return Err(singular(0.0));
             }
-            ws.qdd.copy_from_slice(&ws.r);
-            ws.reduction.solve_task(&mut ws.qdd, 0);
-        } else {
-            if !linalg::gram_cholesky(jh, k, n, lambda2, &mut ws.y) {
-                return Err(singular(self.monitor.get_mut().exact(jh)));
-            }
-            linalg::cholesky_solve(&ws.y, k, &mut ws.r);
-            // q'' = Jh*^T y.
-            ws.qdd.fill(0.0);
-            for (row, y) in jh.chunks_exact(n).zip(&ws.r) {
-                linalg::axpy(&mut ws.qdd, *y, row);
-            }
+            tail::solve_square(&ws.reduction, &ws.r, &mut ws.tail);
+            return Ok(());
+        }
+        let jh = ws.reduction.jh();
+        if !linalg::gram_cholesky(jh, k, n, lambda2, &mut ws.y) {
+            return Err(singular(self.monitor.get_mut().exact(jh)));
+        }
+        linalg::cholesky_solve(&ws.y, k, &mut ws.r);
+        // q'' = Jh*^T y.
+        let qdd = &mut ws.tail.qdd;
+        qdd.fill(0.0);
+        for (row, y) in jh.chunks_exact(n).zip(&ws.r) {
+            linalg::axpy(qdd, *y, row);
         }
         Ok(())
     }
@@ -426,37 +429,43 @@ impl ImpedanceController {
     pub fn damping(&self) -> f64 {
         self.damping
     }
+}
 
-    /// Step 4: tau = H* q'' + cm - Jm^T Fh_b + X^T u, evaluated without H*
-    /// as Hm q'' + cm - Hbm^T (X q'' - Hb^-1 u) - Jm^T Fh_b
-    /// (H* = Hm - Hbm^T X and X^T u = Hbm^T Hb^-1 u).
-    fn torques_from(&self, input: &ControlInput<'_>, tau: &mut [f64]) {
-        let s = input.snapshot;
-        let ws = &self.ws;
-        let nv = s.m.nrows();
-        let m = s.m.as_slice();
-        let qdd = ws.qdd.as_slice();
-        let mut y = ws.hb_inv_u.map(|v| -v);
-        for (xb, qb) in ws.reduction.x().iter().zip(qdd.chunks(BLOCK)) {
-            for (yc, xc) in y.iter_mut().zip(xb) {
-                *yc += linalg::dot(xc, qb);
-            }
-        }
-        for (i, t) in tau.iter_mut().enumerate() {
-            let col = &m[nv * (6 + i)..nv * (7 + i)];
-            let inertial = linalg::dot(&col[6..], qdd);
-            let coupling = linalg::dot(&col[..6], &y);
-            *t = inertial + s.c[6 + i] - coupling - ws.jt_fh[6 + i];
-        }
+/// The tail's input at the snapshot of `input`, with the measured tip
+/// wrenches `fh_b` in base components.
+fn tail_input<'a>(input: &ControlInput<'a>, fh_b: &'a [[f64; 6]]) -> TailInput<'a, f64> {
+    let s = input.snapshot;
+    TailInput {
+        m: s.m.as_slice(),
+        c: s.c.as_slice(),
+        base_wrench: input.base_wrench,
+        tip_wrenches: fh_b,
     }
 }
 
 impl JointController for ImpedanceController {
     fn torques(&mut self, input: &ControlInput<'_>, tau: &mut [f64]) -> Result<(), ControlError> {
         self.task(input);
-        self.reduce(input)?;
-        self.solve_task(input.t)?;
-        self.torques_from(input, tau);
+        let (decision, tail) = self.reduce(input)?;
+        let threshold = self.config.singularity.threshold;
+        let lambda2 = decision.map_err(|sigma| ControlError::Singular {
+            t: input.t,
+            sigma,
+            threshold,
+        })?;
+        if tail {
+            self.damping = 0.0;
+            self.ws.supply = Supply::Pending;
+            return Ok(());
+        }
+        let ws = &mut self.ws;
+        let jacobians = &input.snapshot.jacobians;
+        let jacobian = |a: usize| (jacobians[a].base.as_slice(), jacobians[a].joints.as_slice());
+        let tail_in = tail_input(input, &ws.fh_b);
+        tail::reduce_task(&ws.reduction, &tail_in, jacobian, &mut ws.r, &mut ws.tail);
+        self.solve_task(input.t, lambda2)?;
+        let ws = &self.ws;
+        tail::torques(&ws.reduction, &tail_input(input, &ws.fh_b), &ws.tail, tau);
         if linalg::all_finite(tau) {
             Ok(())
         } else {
@@ -492,9 +501,37 @@ impl JointController for ImpedanceController {
         Some(&self.ws.reduction)
     }
 
+    /// Takes Jh* of the lane and decides the policy on it at once: when Jh*
+    /// is square, regular and needs no damping, nothing else is copied and
+    /// the evaluation leaves its tail to the caller
+    /// ([`pending_tail`](JointController::pending_tail)); otherwise the
+    /// whole reduction is copied.
     fn supply_reduction(&mut self, lanes: &dyn LaneReduction, lane: usize) {
-        lanes.copy_lane_into(&mut self.ws.reduction, lane);
-        self.ws.supplied = true;
+        let failures = lanes.lane_failures(lane);
+        lanes.copy_jh_into(&mut self.ws.reduction, lane);
+        let decision = (!failures.base_inertia).then(|| self.decide());
+        let square = self.ws.r.len() == self.ws.tail.qdd.len();
+        self.ws.supply = if square && !failures.elimination && decision == Some(Ok(0.0)) {
+            Supply::Tail
+        } else {
+            lanes.copy_lane_into(&mut self.ws.reduction, lane);
+            Supply::Whole(failures, decision)
+        };
+    }
+
+    fn reads_matrices(&self) -> bool {
+        self.ws.supply != Supply::Tail
+    }
+
+    fn pending_tail(&self) -> Option<PendingTail<'_>> {
+        (self.ws.supply == Supply::Pending).then(|| PendingTail {
+            rhs: &self.ws.r,
+            tip_wrenches: &self.ws.fh_b,
+        })
+    }
+
+    fn tail_done(&mut self) {
+        self.ws.supply = Supply::None;
     }
 
     /// Replaces arm `arm`'s gains; the task (full or translation only) must
@@ -691,14 +728,13 @@ mod tests {
             .enumerate()
             .for_each(|(e, v)| *v = if e % 7 == 0 && e < 35 { 1.0 } else { 0.0 });
         ctl.ws.r = vec![1.0; 6];
-        ctl.solve_task(0.0).expect("damped");
+        let lambda2 = ctl.decide().expect("damped");
+        ctl.solve_task(0.0, lambda2).expect("damped");
         assert_eq!(ctl.min_singular_value(), Some(0.0));
         assert!((ctl.damping() - 0.1).abs() < 1e-15);
-        assert!(ctl.ws.qdd.iter().all(|x| x.is_finite()));
-        assert_eq!(ctl.ws.qdd[5], 0.0);
+        assert!(ctl.ws.tail.qdd.iter().all(|x| x.is_finite()));
+        assert_eq!(ctl.ws.tail.qdd[5], 0.0);
         ctl.config.singularity.action = SingularityAction::Stop;
-        ctl.ws.r = vec![1.0; 6];
-        let err = ctl.solve_task(1.5).unwrap_err().to_string();
-        assert!(err.contains("t = 1.5") && err.contains("singular"), "{err}");
+        assert_eq!(ctl.decide(), Err(0.0), "stops at sigma = 0");
     }
 }

@@ -20,6 +20,7 @@ pub(crate) mod linalg;
 pub mod reduction;
 pub mod rotation;
 pub mod singularity;
+pub mod tail;
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -76,6 +77,17 @@ pub struct ControlInput<'a> {
     /// The base actuator wrench Fb `[F0; T0]`: base-frame components, at the
     /// base-frame origin (the thrusters' output; zero when free-floating).
     pub base_wrench: &'a [f64; 6],
+}
+
+/// What an evaluation that left its [`tail`] to the caller computed
+/// itself: the task's right-hand side b and the measured tip wrenches in
+/// base-frame components.
+#[derive(Debug, Clone, Copy)]
+pub struct PendingTail<'a> {
+    /// b (one row per task coordinate).
+    pub rhs: &'a [f64],
+    /// Fh_b per arm.
+    pub tip_wrenches: &'a [[f64; 6]],
 }
 
 /// Why a controller could not produce torques.
@@ -143,9 +155,30 @@ pub trait JointController: Send {
 
     /// Lane `lane` of `lanes` is the reduction of the snapshot the next
     /// evaluation reads (same layout as [`reduction`](Self::reduction)'s):
-    /// that evaluation uses it instead of computing it. Ignored by
-    /// controllers without a reduction.
+    /// that evaluation uses it instead of computing it, and may leave its
+    /// [`tail`] to the caller ([`pending_tail`](Self::pending_tail)), which
+    /// then need not copy M and the Jacobians into the snapshot
+    /// ([`reads_matrices`](Self::reads_matrices)). Ignored by controllers
+    /// without a reduction.
     fn supply_reduction(&mut self, _lanes: &dyn reduction::LaneReduction, _lane: usize) {}
+
+    /// Whether the next evaluation reads M and the Jacobians of its
+    /// snapshot: not when a supplied reduction left its [`tail`] to the
+    /// caller in lockstep.
+    fn reads_matrices(&self) -> bool {
+        true
+    }
+
+    /// After an evaluation that left its torques to the caller in lockstep
+    /// (Jh* square and no damping, with a supplied reduction): the inputs
+    /// of its [`tail`], which the caller evaluates on lanes and hands back
+    /// with [`tail_done`](Self::tail_done). `None` (the default) otherwise.
+    fn pending_tail(&self) -> Option<PendingTail<'_>> {
+        None
+    }
+
+    /// The caller wrote the torques of the [`pending_tail`](Self::pending_tail).
+    fn tail_done(&mut self) {}
 
     /// Replaces the impedance of arm `arm` (a supervisor retuning the
     /// controller, e.g. after a grasp). Controllers without an impedance

@@ -185,6 +185,11 @@ impl<T: Real> Reduction<T> {
         &self.rows
     }
 
+    /// Joints of each arm.
+    pub fn joints(&self) -> &[Range<usize>] {
+        &self.joints
+    }
+
     /// Jh*, row-major k x n.
     pub fn jh(&self) -> &[T] {
         &self.jh
@@ -315,23 +320,24 @@ impl<T: Real> Reduction<T> {
         base_to_tip(&b.map(|v| [v]), &tip_position(jb)).map(|[v]| v)
     }
 
-    /// Solves Jh* x = r in place with the LU factors (square Jh* only;
-    /// lane `l`'s swaps).
-    pub fn solve_task(&self, r: &mut [T], l: usize) {
+    /// Solves Jh* x = r in place with the LU factors (square Jh* only),
+    /// each lane with its own row swaps.
+    pub fn solve_task(&self, r: &mut [T]) {
         match self.joint_count() {
-            6 => self.solve_task_sized(Fixed::<6>, r, l),
-            12 => self.solve_task_sized(Fixed::<12>, r, l),
-            n => self.solve_task_sized(n, r, l),
+            6 => self.solve_task_sized(Fixed::<6>, r),
+            12 => self.solve_task_sized(Fixed::<12>, r),
+            n => self.solve_task_sized(n, r),
         }
     }
 
     /// [`solve_task`](Self::solve_task) for `n` joints.
     #[inline(always)]
-    fn solve_task_sized(&self, n: impl Size, r: &mut [T], l: usize) {
-        let n = n.get();
+    fn solve_task_sized(&self, n: impl Size, r: &mut [T]) {
+        let (n, lanes) = (n.get(), T::LANES);
         let (lu, r) = (&self.lu[..n * n], &mut r[..n]);
         for j in 0..n {
-            r.swap(j, self.swaps[j * T::LANES + l]);
+            // The right-hand side as an n x 1 matrix.
+            swap_rows(r, 1, j, &self.swaps[j * lanes..(j + 1) * lanes]);
         }
         for i in 1..n {
             r[i] = r[i] - dot(&lu[i * n..i * n + i], &r[..i]);
@@ -366,6 +372,15 @@ impl Reduction<f64> {
             *d = s[l];
         }
     }
+
+    /// Jh* of lane `l` of `lanes` (same layout), the rest left as it is.
+    pub fn copy_jh_lane<const N: usize>(&mut self, lanes: &Reduction<Lanes<N>>, l: usize)
+    where
+        LaneCount<N>: SupportedLaneCount,
+    {
+        debug_assert!(self.same_layout(lanes));
+        copy(&lanes.jh, l, &mut self.jh);
+    }
 }
 
 /// A reduction on lanes, whose lanes controllers copy out
@@ -373,6 +388,12 @@ impl Reduction<f64> {
 pub trait LaneReduction {
     /// Writes lane `lane` into `dst`, which must have the same layout.
     fn copy_lane_into(&self, dst: &mut Reduction<f64>, lane: usize);
+
+    /// Writes Jh* of lane `lane` into `dst` (same layout), nothing else.
+    fn copy_jh_into(&self, dst: &mut Reduction<f64>, lane: usize);
+
+    /// What failed in lane `lane`.
+    fn lane_failures(&self, lane: usize) -> Failures;
 }
 
 impl<const N: usize> LaneReduction for Reduction<Lanes<N>>
@@ -381,6 +402,14 @@ where
 {
     fn copy_lane_into(&self, dst: &mut Reduction<f64>, lane: usize) {
         dst.copy_lane(self, lane);
+    }
+
+    fn copy_jh_into(&self, dst: &mut Reduction<f64>, lane: usize) {
+        dst.copy_jh_lane(self, lane);
+    }
+
+    fn lane_failures(&self, lane: usize) -> Failures {
+        self.failures(lane)
     }
 }
 
@@ -396,7 +425,7 @@ where
 
 /// a . b in four interleaved partial sums (as `linalg::dot`).
 #[inline]
-fn dot<T: Real>(a: &[T], b: &[T]) -> T {
+pub fn dot<T: Real>(a: &[T], b: &[T]) -> T {
     let n = a.len().min(b.len());
     let zero = T::splat(0.0);
     let mut acc = [zero; 4];
@@ -599,7 +628,7 @@ mod tests {
         assert!((&got - &jh).amax() < 1e-12 * jh.amax(), "Jh* differs");
         let want = DVector::from_fn(12, |i, _| i as f64 - 5.5);
         let mut b = (&jh * &want).as_slice().to_vec();
-        r.solve_task(&mut b, 0);
+        r.solve_task(&mut b);
         assert!(b.iter().zip(want.iter()).all(|(b, w)| (b - w).abs() < 1e-9), "{b:?}");
     }
 
@@ -660,7 +689,7 @@ mod tests {
         r.lu.copy_from_slice(&a);
         factor_lu(&mut r.lu, 3, &mut r.swaps);
         assert_eq!(r.swaps[0], 2);
-        r.solve_task(&mut b, 0);
+        r.solve_task(&mut b);
         assert!(b.iter().zip(x).all(|(b, x)| (b - x).abs() < 1e-14), "{b:?}");
     }
 

@@ -33,8 +33,8 @@ use super::log::{Sample, Sink};
 use super::state::{InitialConditions, StateLayout, StateView, normalize_quaternion};
 use crate::control::base::{BaseController, BaseFeedback, BaseReference};
 use crate::control::linalg;
-use crate::control::{ControlError, ControlInput, JointController, TipDeviation, TipReference};
-use crate::dynamics::momentum::{base_momentum, inertial_momentum};
+use crate::control::{ControlError, ControlInput, JointController, PendingTail, TipDeviation, TipReference};
+use crate::dynamics::momentum::{Momentum, base_momentum, inertial_momentum};
 use crate::dynamics::{Dynamics, StageOut, base_pose_rate};
 use crate::model::Model;
 use crate::snapshot::Snapshot;
@@ -217,6 +217,11 @@ impl Plant {
         Ok(())
     }
 
+    /// The tail the controller left to the caller in lockstep, if it did.
+    fn pending_tail(&self) -> Option<PendingTail<'_>> {
+        self.controller.as_ref()?.pending_tail()
+    }
+
     /// Rates of the external impulse (inertial; angular about the origin).
     fn impulse_rates(&self) -> [f64; 6] {
         let s = &self.snapshot;
@@ -278,6 +283,10 @@ impl Plant {
             .evaluate(at, state.extra(), &self.snapshot, &mut self.loads, env_rates);
         if self.control_now {
             self.control(at, state.q(), state.extra())?;
+            if self.pending_tail().is_some() {
+                // tau and the generalised force wait for Simulation::finish_tail.
+                return Ok(());
+            }
         }
         self.generalized_force(t, tip_loads)
     }
@@ -335,6 +344,12 @@ pub struct Simulation {
     /// A stage written in lockstep ([`Simulation::set_lane_stage`]): whether
     /// M is positive definite (the caller left the factors out).
     lane_stage: Option<bool>,
+    /// The sinks read M and the Jacobians of a sample's snapshot
+    /// ([`Simulation::set_sample_matrices`]).
+    sample_matrices: bool,
+    /// The first six rows of M eta of the stage, from a caller in lockstep
+    /// ([`Simulation::supply_base_momentum`]).
+    base_momentum: Option<Momentum>,
 }
 
 impl Simulation {
@@ -417,6 +432,8 @@ impl Simulation {
             sharing: 1,
             external_stage: false,
             lane_stage: None,
+            sample_matrices: true,
+            base_momentum: None,
         })
     }
 
@@ -533,6 +550,7 @@ impl Simulation {
 
     /// The stage's state and the plant's part of f before the dynamics.
     fn prepare_stage(&mut self) -> Result<(), SimError> {
+        self.base_momentum = None;
         let (t, h, i) = (self.time(), self.timing.step, self.stage);
         if i == 0 {
             self.plant.control_now = self.control_due(self.k);
@@ -682,7 +700,65 @@ impl Simulation {
     /// themselves (beyond M's factors, J eta and J^T w): a controller
     /// evaluation or a recorded stage.
     pub fn reads_matrices(&self) -> bool {
-        (self.plant.control_now && self.plant.controller.is_some()) || self.records()
+        let plant = &self.plant;
+        let control = plant.control_now && plant.controller.as_ref().is_some_and(|c| c.reads_matrices());
+        let record = self.records() && (self.sample_matrices || self.base_momentum.is_none());
+        control || record
+    }
+
+    /// Declares whether the sinks read M and the Jacobians of a sample's
+    /// snapshot (they do by default). When they do not (a study's metrics
+    /// and retained signals), a caller in lockstep leaves M and the
+    /// Jacobians out of a recorded stage, and the sample's momentum comes
+    /// from [`supply_base_momentum`](Self::supply_base_momentum).
+    pub fn set_sample_matrices(&mut self, read: bool) {
+        self.sample_matrices = read;
+    }
+
+    /// Whether the stage being evaluated is recorded and the caller in
+    /// lockstep may supply its momentum instead of its M
+    /// ([`set_sample_matrices`](Self::set_sample_matrices)).
+    pub fn takes_base_momentum(&self) -> bool {
+        !self.sample_matrices && self.records()
+    }
+
+    /// The first six rows of M eta at the stage being evaluated, base-frame
+    /// components ([`base_rows`](crate::dynamics::momentum::base_rows),
+    /// as [`base_momentum`] computes them), for a caller in lockstep before
+    /// it writes the stage: the sample takes its momentum from them.
+    pub fn supply_base_momentum(&mut self, rows: &[f64; 6]) {
+        self.base_momentum = Some(Momentum {
+            linear: Vector3::new(rows[0], rows[1], rows[2]),
+            angular: Vector3::new(rows[3], rows[4], rows[5]),
+        });
+    }
+
+    /// After [`end_stage_force`](Self::end_stage_force) of a stage whose
+    /// controller left its tail to the caller in lockstep
+    /// ([`JointController::pending_tail`]): the tail's inputs and Fb. The
+    /// caller evaluates the tail ([`crate::control::tail`]) with the lane
+    /// stage's M, C, Jacobians and reduction, and hands the torques to
+    /// [`finish_tail`](Self::finish_tail).
+    pub fn pending_tail(&self) -> Option<(PendingTail<'_>, &[f64; 6])> {
+        let plant = &self.plant;
+        Some((plant.pending_tail()?, &plant.base_actuator))
+    }
+
+    /// Completes [`end_stage_force`](Self::end_stage_force) with the
+    /// torques of the [`pending_tail`](Self::pending_tail): the finiteness
+    /// check of the controller, then the generalised force (without J^T w
+    /// of the tip loads, which the caller in lockstep adds).
+    pub fn finish_tail(&mut self, tau: &[f64]) -> Result<(), SimError> {
+        let t = self.stage_time();
+        let plant = &mut self.plant;
+        plant.tau.copy_from_slice(tau);
+        if let Some(controller) = plant.controller.as_mut() {
+            controller.tail_done();
+        }
+        if !linalg::all_finite(tau) {
+            return Err(ControlError::NonFinite { t }.into());
+        }
+        plant.generalized_force(t, false)
     }
 
     /// The joint controller that evaluates at the stage being prepared
@@ -716,7 +792,11 @@ impl Simulation {
                 }
             }
         }
-        let momentum = inertial_momentum(&base_momentum(&s.m, s.eta.as_slice()), &s.r0, &s.attitude);
+        let base = self
+            .base_momentum
+            .take()
+            .unwrap_or_else(|| base_momentum(&s.m, s.eta.as_slice()));
+        let momentum = inertial_momentum(&base, &s.r0, &s.attitude);
         sink.record(&Sample {
             t: self.k as f64 * self.timing.step,
             state: StateView::new(plant.layout, &self.y),

@@ -5,15 +5,24 @@
 //! J eta, the generalised force J^T w of the tip loads and the solve. At a
 //! stage where controllers evaluate, the part of their law that depends
 //! only on M and the Jacobians (Hb = L L^T, X = Hb^-1 Hbm, Jh* and its LU
-//! factors: [`Reduction`]) runs on lanes too, and each lane's is copied
-//! into its controller, as are the tips' Jdot eta the law reads. Everything else of a run (environment, the rest of
-//! the controller, jets, sensors,
-//! loads, the RK4 arithmetic, events, the watchdog) runs per lane in scalar
-//! code, the code of a run alone ([`Simulation::begin_stage`],
-//! [`Simulation::end_stage`]). As lane i of the lane stage is bit for bit
-//! the scalar stage on lane i, and the maps are the scalar ones
-//! ([`tip_map`]) over lanes, every row is bit-identical to the scalar
-//! path's.
+//! factors: [`Reduction`]) runs on lanes, each lane's Jh* is copied into
+//! its controller, which decides its singularity policy on it, and the
+//! tips' Jdot eta are copied into the snapshots. A controller whose Jh* is
+//! square and needs no damping leaves the rest of its law after the task
+//! ([`tail`]: J^T Fh, Hb^-1 u, the solve, the torques) to the worker,
+//! which evaluates those tails on lanes too; the others get their whole
+//! reduction, M and the Jacobians, and finish alone. At a recorded stage
+//! of a run whose sinks read no M ([`Simulation::set_sample_matrices`]),
+//! the momentum's M eta rows come from lanes as well, so that M and the
+//! Jacobians are copied into a run only where its own code reads them.
+//! Everything else of a run (environment, the task of the controller,
+//! jets, sensors, loads, the RK4 arithmetic, events, the watchdog) runs
+//! per lane in scalar code, the code of a run alone
+//! ([`Simulation::begin_stage`], [`Simulation::end_stage`]). As lane i of
+//! the lane stage is bit for bit the scalar stage on lane i, and the maps,
+//! the reduction and the tail are the scalar ones ([`tip_map`],
+//! [`Reduction`], [`tail`]) over lanes, every row is bit-identical to the
+//! scalar path's.
 //!
 //! A run's wall time, for its watchdog, is its thread's over N
 //! ([`Simulation::share_wall_clock`]), so that a wall-time limit means
@@ -44,6 +53,8 @@ use super::outcome::{RunCapture, RunOutcome, checked, panic_failure, run_guarded
 use super::spec::Study;
 use super::table::{Columns, Row};
 use crate::control::reduction::Reduction;
+use crate::control::tail::{self, TailInput, TailScratch};
+use crate::dynamics::momentum::base_rows;
 use crate::dynamics::{StageOut, tip_map};
 use crate::model::Model;
 use crate::sim::{Progress, SimError, Simulation};
@@ -345,6 +356,8 @@ where
     reduction: Option<Reduction<Lanes<N>>>,
     /// Each tip's Jdot eta on lanes.
     tip_bias: Vec<[Lanes<N>; 6]>,
+    /// The controllers' tails on lanes.
+    tail: LaneTail<N>,
     /// The first error of `finished`; the worker then takes no new run.
     error: Option<StudyError>,
 }
@@ -368,6 +381,7 @@ where
             lane_twists: Vec::new(),
             reduction: None,
             tip_bias: Vec::new(),
+            tail: LaneTail::default(),
             error: None,
         }
     }
@@ -440,14 +454,18 @@ where
         if let Err(payload) = catch_unwind(AssertUnwindSafe(|| stage(q, eta, out))) {
             return self.end_all(&*payload);
         }
-        self.scatter();
         if let Err(payload) = catch_unwind(AssertUnwindSafe(|| {
             self.supply_reductions();
-            self.supply_tip_bias();
+            self.supply_base_momentum();
         })) {
             return self.end_all(&*payload);
         }
+        self.scatter();
+        if let Err(payload) = catch_unwind(AssertUnwindSafe(|| self.supply_tip_bias())) {
+            return self.end_all(&*payload);
+        }
         self.each_lane(|run| run.simulation_mut().end_stage_force().map(|()| Progress::Running));
+        self.finish_tails();
         if let Err(payload) = catch_unwind(AssertUnwindSafe(|| self.solve())) {
             return self.end_all(&*payload);
         }
@@ -509,6 +527,25 @@ where
         }
     }
 
+    /// The first six rows of M eta on lanes for every lane whose recorded
+    /// stage takes them instead of M ([`Simulation::takes_base_momentum`]).
+    fn supply_base_momentum(&mut self) {
+        let due = self
+            .lanes
+            .each_ref()
+            .map(|l| l.as_ref().is_some_and(|l| l.run.simulation().takes_base_momentum()));
+        if !due.contains(&true) {
+            return;
+        }
+        let out = self.out.as_ref().expect("gathered");
+        let rows = base_rows(&out.m, &self.eta, Lanes::splat(-0.0));
+        for (i, lane) in self.lanes.iter_mut().enumerate() {
+            if let (true, Some(lane)) = (due[i], lane) {
+                lane.run.simulation_mut().supply_base_momentum(&rows.map(|v| v.lane(i)));
+            }
+        }
+    }
+
     /// Each tip's Jdot eta on lanes for every lane whose controller
     /// evaluates at this stage, each lane's copied into its snapshot.
     fn supply_tip_bias(&mut self) {
@@ -528,6 +565,62 @@ where
                 }
             }
         }
+    }
+
+    /// The tails that controllers left to the study (Jh* square, no
+    /// damping: [`Simulation::pending_tail`]), on lanes with the lane
+    /// stage and reduction; each lane's torques handed back
+    /// ([`Simulation::finish_tail`]), a lane whose torques fail ended.
+    fn finish_tails(&mut self) {
+        let pending = self
+            .lanes
+            .each_ref()
+            .map(|l| l.as_ref().is_some_and(|l| l.run.simulation().pending_tail().is_some()));
+        let Some(first) = pending.iter().position(|&p| p) else {
+            return;
+        };
+        if let Err(payload) = catch_unwind(AssertUnwindSafe(|| self.tail_on_lanes(&pending, first))) {
+            return self.end_all(&*payload);
+        }
+        for (i, _) in pending.iter().enumerate().filter(|(_, p)| **p) {
+            read_lane(&self.tail.tau, i, &mut self.tail.lane_tau);
+            let (lane, tau) = (self.lanes[i].as_mut().expect("pending"), &self.tail.lane_tau);
+            if let Err(stop) = guarded(|| lane.run.simulation_mut().finish_tail(tau)) {
+                let done = end_lane(self.queue, &mut self.lanes[i], stop);
+                self.keep(done);
+            }
+        }
+    }
+
+    /// The tail ([`tail`]) of the lanes `pending` (a lane without one
+    /// evaluates a copy of lane `first`'s inputs) into `self.tail.tau`. Not
+    /// inlined, so that a profile counts it as control law
+    /// (`tools/step_breakdown.sh`).
+    #[inline(never)]
+    fn tail_on_lanes(&mut self, pending: &[bool; N], first: usize) {
+        let reduction = self.reduction.as_ref().expect("supplied with the tails");
+        let t = &mut self.tail;
+        t.size(reduction, self.joints.len());
+        for i in 0..N {
+            let lane = self.lanes[if pending[i] { i } else { first }].as_ref();
+            let (pending, fb) = lane.expect("a run").run.simulation().pending_tail().expect("pending");
+            write_lane(&mut t.rhs, i, pending.rhs);
+            for (lanes, w) in t.tip_wrenches.iter_mut().zip(pending.tip_wrenches) {
+                write_lane(lanes, i, w);
+            }
+            write_lane(&mut t.base_wrench, i, fb);
+        }
+        let out = self.out.as_ref().expect("gathered");
+        let input = TailInput {
+            m: &out.m,
+            c: &out.c,
+            base_wrench: &t.base_wrench,
+            tip_wrenches: &t.tip_wrenches,
+        };
+        let jacobian = |a: usize| (&out.jacobians[a].base[..], &out.jacobians[a].joints[..]);
+        tail::reduce_task(reduction, &input, jacobian, &mut t.rhs, &mut t.scratch);
+        tail::solve_square(reduction, &t.rhs, &mut t.scratch);
+        tail::torques(reduction, &input, &t.scratch, &mut t.tau);
     }
 
     /// eta' = M^-1 (f + J^T w) of every lane with a run: the tip loads' J^T w
@@ -637,6 +730,56 @@ where
             let rotation = field(&mut outs, |o| o.tip_poses[a].rotation.as_flattened_mut());
             copy_lanes(l.rotation.as_flattened(), rotation);
             copy_lanes(&l.origin, field(&mut outs, |o| &mut o.tip_poses[a].origin[..]));
+        }
+    }
+}
+
+/// The inputs, scratch and torques of the controllers' tails on lanes.
+struct LaneTail<const N: usize>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    /// b, then r.
+    rhs: Vec<Lanes<N>>,
+    /// Fh_b of each arm.
+    tip_wrenches: Vec<[Lanes<N>; 6]>,
+    /// Fb.
+    base_wrench: [Lanes<N>; 6],
+    scratch: TailScratch<Lanes<N>>,
+    tau: Vec<Lanes<N>>,
+    /// One lane's torques.
+    lane_tau: Vec<f64>,
+}
+
+impl<const N: usize> Default for LaneTail<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    fn default() -> Self {
+        LaneTail {
+            rhs: Vec::new(),
+            tip_wrenches: Vec::new(),
+            base_wrench: [Lanes::splat(0.0); 6],
+            scratch: TailScratch::new(0),
+            tau: Vec::new(),
+            lane_tau: Vec::new(),
+        }
+    }
+}
+
+impl<const N: usize> LaneTail<N>
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    /// Buffers for the task layout of `reduction` and `arms` arms.
+    fn size(&mut self, reduction: &Reduction<Lanes<N>>, arms: usize) {
+        let (k, n) = (reduction.task_rows(), reduction.joint_count());
+        if self.rhs.len() != k || self.tau.len() != n {
+            self.rhs = vec![Lanes::splat(0.0); k];
+            self.tip_wrenches = vec![[Lanes::splat(0.0); 6]; arms];
+            self.scratch = TailScratch::new(n);
+            self.tau = vec![Lanes::splat(0.0); n];
+            self.lane_tau = vec![0.0; n];
         }
     }
 }

@@ -224,8 +224,12 @@ impl RunCapture for ScenarioRunner<'_> {
         let dynamics = (self.dynamics)(&scenario.robot).ok()?;
         let every = self.retain.as_ref().map(|r| r.spec.every_steps);
         let (run, rec) = Self::capture(&scenario, dynamics, every, self.watchdog).ok()?;
+        let mut capture = run.stepped(rec);
+        // The capture's probe, the base metrics and the recorder read
+        // neither M nor the Jacobians of a sample's snapshot.
+        capture.simulation_mut().set_sample_matrices(false);
         Some(Ok(Box::new(SteppedScenario {
-            capture: run.stepped(rec),
+            capture,
             scenario,
             runner: self,
         })))

@@ -2,6 +2,8 @@
 
 use nalgebra::{DMatrix, Matrix3, UnitQuaternion, Vector3};
 
+use super::tip_map::Arithmetic;
+
 /// Linear and angular momentum of the whole system.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Momentum {
@@ -15,19 +17,26 @@ pub struct Momentum {
 /// components, angular momentum about the base origin.
 pub fn base_momentum(m: &DMatrix<f64>, eta: &[f64]) -> Momentum {
     assert_eq!((m.nrows(), m.ncols()), (eta.len(), eta.len()), "M is nv x nv");
-    // Each row's sum in column order from -0.0 (as `Iterator::sum`), a
-    // column of the column-major M at a time.
-    let mut row = [-0.0; 6];
-    for (column, e) in m.as_slice().chunks_exact(eta.len()).zip(eta) {
-        let top: &[f64; 6] = column[..6].try_into().expect("nv >= 6");
-        for (r, v) in row.iter_mut().zip(top) {
-            *r += v * e;
-        }
-    }
+    let row = base_rows(m.as_slice(), eta, -0.0);
     Momentum {
         linear: Vector3::new(row[0], row[1], row[2]),
         angular: Vector3::new(row[3], row[4], row[5]),
     }
+}
+
+/// The first six rows of M eta (`m` column-major, nv = `eta.len()`), each
+/// row's sum in column order from `minus_zero` (-0.0, as `Iterator::sum`),
+/// a column at a time: [`base_momentum`] over any arithmetic (`f64`, or
+/// `Lanes<N>` for runs in lockstep, bit for bit the same per lane).
+#[inline]
+pub fn base_rows<T: Arithmetic>(m: &[T], eta: &[T], minus_zero: T) -> [T; 6] {
+    let mut row = [minus_zero; 6];
+    for (column, &e) in m.chunks_exact(eta.len()).zip(eta) {
+        for (r, &v) in row.iter_mut().zip(&column[..6]) {
+            *r = *r + v * e;
+        }
+    }
+    row
 }
 
 /// The momentum in inertial components, angular momentum about the inertial
