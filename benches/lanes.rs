@@ -19,7 +19,7 @@ use std::time::Duration;
 use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group, criterion_main, measurement::WallTime};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use spacearm::generated::lanes::{LaneCount, Lanes, SupportedLaneCount};
+use spacearm::generated::lanes::{LaneCount, LaneStage, Lanes, SupportedLaneCount};
 use spacearm::generated::{LaneFunctions, find};
 use spacearm::runtime::{Model, RobotDescription};
 
@@ -129,6 +129,14 @@ fn lanes(c: &mut Criterion) {
     time(&mut g, "8", &s8, |q, eta, f| {
         (f8.forward_dynamics)(q, eta, f, &mut l8, &mut c8)
     });
+    g.finish();
+
+    let mut g = group(c, "lanes/stage");
+    let mut o1 = spacearm::runtime::snapshot::Snapshot::new(&model);
+    let (mut o4, mut o8) = (LaneStage::<4>::for_model(&model), LaneStage::<8>::for_model(&model));
+    time(&mut g, "1", &s1, |q, eta, _| (f1.stage)(q, eta, &mut o1.stage_out()));
+    time(&mut g, "4", &s4, |q, eta, _| (f4.stage)(q, eta, &mut o4));
+    time(&mut g, "8", &s8, |q, eta, _| (f8.stage)(q, eta, &mut o8));
     g.finish();
 }
 

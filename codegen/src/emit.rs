@@ -1,9 +1,12 @@
 //! Emitting straight-line Rust from the graph, with operation counts.
 //!
-//! A [`Function`] names its outputs as blocks of stores (`lvalue = node`);
-//! the emitter marks the nodes they reach, writes one `let` per reached
-//! operation in graph order (children first), the sin/cos of one argument as
-//! one `sin_cos` call, then the stores. The result is built with `quote`.
+//! A [`Function`] names its outputs as blocks of stores (`place = node`);
+//! the emitter marks the nodes they reach, binds every output at the top,
+//! writes one `let` per reached operation in graph order (children first),
+//! the sin/cos of one argument as one `sin_cos` call, and each store right
+//! after the statement that computes its value, so that no output stays
+//! live (in a register or spilled to the stack) until the end of the
+//! function. The result is built with `quote`.
 //!
 //! A function is emitted over `f64` or over `Lanes<N>` ([`Number`]): the same
 //! statements in the same order, only the spelling of values and calls
@@ -60,12 +63,65 @@ impl fmt::Display for OpCounts {
     }
 }
 
-/// A group of stores that share a binding, e.g. `let o = out.as_mut_slice();`.
+/// A group of stores into one output, bound once at the top of the
+/// function (as `o0`, `o1`, .. in block order).
 pub struct StoreBlock {
-    /// Statements before the stores (may be empty).
-    pub setup: TokenStream,
-    /// `(lvalue, value)` pairs.
+    /// The output: a `&mut` expression (of a slice, an array or a struct).
+    pub target: TokenStream,
+    /// The length of a slice target: it is bound as a fixed-size array, so
+    /// that its stores need no bounds checks.
+    pub len: Option<usize>,
+    /// Whether the (slice) target is zeroed first: its stores then skip the
+    /// structural zeros.
+    pub zeroed: bool,
+    /// `(place within the target, value)` pairs, e.g. `([3], t7)` or
+    /// `(.origin[1], t9)`.
     pub stores: Vec<(TokenStream, Id)>,
+}
+
+impl StoreBlock {
+    /// Stores into a slice `target` of `len` values.
+    pub fn slice(target: TokenStream, len: usize, stores: Vec<(TokenStream, Id)>) -> Self {
+        StoreBlock {
+            target,
+            len: Some(len),
+            zeroed: false,
+            stores,
+        }
+    }
+
+    /// Stores into a place that needs no length (an array or a struct).
+    pub fn place(target: TokenStream, stores: Vec<(TokenStream, Id)>) -> Self {
+        StoreBlock {
+            target,
+            len: None,
+            zeroed: false,
+            stores,
+        }
+    }
+
+    /// The binding `o{b}` of block `b` at the top of the function.
+    fn bind(&self, b: usize, number: Number) -> TokenStream {
+        let (name, target) = (block_name(b), &self.target);
+        let bind = match self.len {
+            Some(len) => {
+                let message = format!("`{}` has {len} values", target.to_string().replace(' ', ""));
+                let (ty, len) = (number.ty(), Literal::usize_unsuffixed(len));
+                quote!(let #name: &mut [#ty; #len] = (#target).try_into().expect(#message);)
+            }
+            None => quote!(let #name = #target;),
+        };
+        if self.zeroed {
+            let zero = number.constant(0.0);
+            quote!(#bind #name.fill(#zero);)
+        } else {
+            bind
+        }
+    }
+}
+
+fn block_name(b: usize) -> Ident {
+    Ident::new(&format!("o{b}"), Span::call_site())
 }
 
 /// The number type a function computes with.
@@ -149,7 +205,8 @@ pub struct Function {
     pub number: Number,
     /// Parameter list, e.g. `q: &[f64], m: &mut [f64]`.
     pub params: TokenStream,
-    /// Checks at the top (length asserts that let LLVM drop bounds checks).
+    /// Statements at the top: length asserts (that let LLVM drop bounds
+    /// checks) and the splitting of output slices into their elements.
     pub checks: TokenStream,
     pub outputs: Vec<StoreBlock>,
 }
@@ -179,16 +236,13 @@ struct Names<'a> {
 }
 
 impl<'a> Names<'a> {
-    /// Numbers the live nodes of `graph` in graph (= emission) order.
-    fn new(graph: &'a Graph, number: Number, live: &[bool], fused: Vec<bool>, var: VarNames<'a>) -> Self {
+    /// Numbers the nodes of `order` (the live ones, in emission order).
+    fn new(graph: &'a Graph, number: Number, order: &[usize], fused: Vec<bool>, var: VarNames<'a>) -> Self {
         let n = graph.nodes().len();
         let (mut temps, mut trig) = (vec![u32::MAX; n], vec![u32::MAX; n]);
         let (mut nt, mut ns) = (0, 0);
-        for (i, node) in graph.nodes().iter().enumerate() {
-            if !live[i] {
-                continue;
-            }
-            match *node {
+        for &i in order {
+            match graph.nodes()[i] {
                 Node::Const(_) | Node::Var(_) => {}
                 _ if fused[i] => {}
                 Node::Sin(a) | Node::Cos(a) => {
@@ -242,25 +296,38 @@ pub fn emit(graph: &Graph, f: &Function, var: VarNames) -> Emitted {
     let roots: Vec<Id> = f.outputs.iter().flat_map(|b| b.stores.iter().map(|s| s.1)).collect();
     let live = reachable(graph, &roots);
     let fused = fused_products(graph, &live, &roots);
-    let names = Names::new(graph, f.number, &live, fused, var);
+    let order = emission_order(graph, &live, &roots);
+    let names = Names::new(graph, f.number, &order, fused, var);
     let mut ops = OpCounts::default();
-    let (mut lets, hoisted) = hoisted_trig(&names, &live, &mut ops);
+    let mut stores = Stores::new(graph, &f.outputs);
+    let binds = f.outputs.iter().enumerate().map(|(b, block)| block.bind(b, f.number));
+    let mut body: Vec<TokenStream> = binds.collect();
+    let (lets, hoisted) = hoisted_trig(&names, &live, &mut ops);
+    body.extend(lets);
     for (i, node) in graph.nodes().iter().enumerate() {
-        if !live[i] || hoisted[i] || names.fused[i] {
-            continue;
-        }
-        if let Some(stmt) = statement(&names, Id(i as u32), *node, &live, &mut ops) {
-            lets.push(stmt);
+        let defined_above = matches!(node, Node::Const(_) | Node::Var(_)) || hoisted[i];
+        if live[i] && defined_above {
+            body.extend(stores.take(&names, Id(i as u32)));
         }
     }
-    let blocks = f.outputs.iter().map(|b| {
-        let setup = &b.setup;
-        let stores = b.stores.iter().map(|(lv, id)| {
-            let v = names.operand(*id);
-            quote!(#lv = #v;)
-        });
-        quote!({ #setup #(#stores)* })
-    });
+    let mut trig_done = vec![false; graph.nodes().len()];
+    for &i in &order {
+        let node = graph.nodes()[i];
+        if hoisted[i] || names.fused[i] {
+            continue;
+        }
+        if let Some(stmt) = statement(&names, Id(i as u32), node, &mut trig_done, &live, &mut ops) {
+            body.push(stmt);
+            body.extend(stores.take(&names, Id(i as u32)));
+            if let Node::Sin(a) | Node::Cos(a) = node {
+                let (sin, cos) = trig_pair(graph, a, &live);
+                for other in sin.into_iter().chain(cos).filter(|&k| k != i) {
+                    body.extend(stores.take(&names, Id(other as u32)));
+                }
+            }
+        }
+    }
+    debug_assert!(stores.all_taken(), "every store follows its value");
     let (name, params, checks, doc) = (&f.name, &f.params, &f.checks, &f.doc);
     let per = if f.number == Number::Lanes { " per lane" } else { "" };
     let doc = format!("{doc}\n\nOperation count{per}: {ops}.");
@@ -270,11 +337,44 @@ pub fn emit(graph: &Graph, f: &Function, var: VarNames) -> Emitted {
         #[allow(clippy::all, unused_parens, unused_variables, non_snake_case)]
         pub fn #name #generics (#params) #bounds {
             #checks
-            #(#lets)*
-            #(#blocks)*
+            #(#body)*
         }
     };
     Emitted { tokens, ops }
+}
+
+/// The stores of a function, by the node whose value they store.
+struct Stores {
+    /// `(block, place)` of each store of node `i`, in block order.
+    of: Vec<Vec<(usize, TokenStream)>>,
+}
+
+impl Stores {
+    fn new(graph: &Graph, blocks: &[StoreBlock]) -> Self {
+        let mut of = vec![Vec::new(); graph.nodes().len()];
+        for (b, block) in blocks.iter().enumerate() {
+            for (place, id) in &block.stores {
+                of[id.0 as usize].push((b, place.clone()));
+            }
+        }
+        Stores { of }
+    }
+
+    /// The stores of `id`'s value (once: later calls give none).
+    fn take(&mut self, names: &Names, id: Id) -> Vec<TokenStream> {
+        let value = names.operand(id);
+        std::mem::take(&mut self.of[id.0 as usize])
+            .into_iter()
+            .map(|(b, place)| {
+                let name = block_name(b);
+                quote!(#name #place = #value;)
+            })
+            .collect()
+    }
+
+    fn all_taken(&self) -> bool {
+        self.of.iter().all(Vec::is_empty)
+    }
 }
 
 /// The sines and cosines of every input variable the function uses, computed
@@ -336,6 +436,60 @@ fn fused_products(graph: &Graph, live: &[bool], roots: &[Id]) -> Vec<bool> {
     fused
 }
 
+/// The live nodes in the order they are emitted: the sines and cosines of
+/// input variables (hoisted into one call at the top) in graph order, then
+/// depth first from the roots in store order, each node after its operands
+/// (a topological order). Each output is computed just before it is
+/// stored, from operands computed just before it, so that fewer values are
+/// live at once than in graph order (which computes all the kinematics
+/// first): the vector registers spill less.
+fn emission_order(graph: &Graph, live: &[bool], roots: &[Id]) -> Vec<usize> {
+    let nodes = graph.nodes();
+    let hoisted =
+        |i: usize| live[i] && matches!(nodes[i], Node::Sin(a) | Node::Cos(a) if matches!(graph.node(a), Node::Var(_)));
+    let mut order: Vec<usize> = (0..nodes.len()).filter(|&i| hoisted(i)).collect();
+    let mut placed = vec![false; nodes.len()];
+    for &i in &order {
+        placed[i] = true;
+    }
+    let mut need = vec![0u32; nodes.len()];
+    for (i, n) in nodes.iter().enumerate() {
+        need[i] = match children(*n)[..] {
+            [] => 0,
+            [a] => need[a.0 as usize].max(1),
+            [a, b] => {
+                let (x, y) = (need[a.0 as usize], need[b.0 as usize]);
+                if x == y { x + 1 } else { x.max(y) }
+            }
+            _ => unreachable!("at most two operands"),
+        };
+    }
+    let mut stack: Vec<(usize, bool)> = Vec::new();
+    for r in roots {
+        stack.push((r.0 as usize, false));
+        while let Some((i, operands_placed)) = stack.pop() {
+            if placed[i] {
+                continue;
+            }
+            if operands_placed {
+                placed[i] = true;
+                order.push(i);
+                continue;
+            }
+            stack.push((i, true));
+            let mut operands = children(nodes[i]);
+            // The operand that needs more registers first (Sethi-Ullman).
+            operands.sort_by_key(|c| need[c.0 as usize]);
+            for c in operands {
+                if !placed[c.0 as usize] {
+                    stack.push((c.0 as usize, false));
+                }
+            }
+        }
+    }
+    order
+}
+
 fn reachable(graph: &Graph, roots: &[Id]) -> Vec<bool> {
     let mut live = vec![false; graph.nodes().len()];
     for r in roots {
@@ -374,7 +528,14 @@ fn fused(names: &Names, p: Id, z: TokenStream, negate: bool, ops: &mut OpCounts)
     names.number.mul_add(x, y, z)
 }
 
-fn statement(names: &Names, id: Id, node: Node, live: &[bool], ops: &mut OpCounts) -> Option<TokenStream> {
+fn statement(
+    names: &Names,
+    id: Id,
+    node: Node,
+    trig_done: &mut [bool],
+    live: &[bool],
+    ops: &mut OpCounts,
+) -> Option<TokenStream> {
     let o = |x: Id| names.operand(x);
     let t = names.temp(id);
     let is_fused = |x: Id| names.fused[x.0 as usize];
@@ -412,7 +573,7 @@ fn statement(names: &Names, id: Id, node: Node, live: &[bool], ops: &mut OpCount
             let a = o(a);
             quote!(-#a)
         }
-        Node::Sin(a) | Node::Cos(a) => return sin_cos(names, id, a, live, ops),
+        Node::Sin(a) | Node::Cos(a) => return sin_cos(names, a, trig_done, live, ops),
     };
     let ty = names.number.ty();
     Some(quote!(let #t: #ty = #expr;))
@@ -424,13 +585,13 @@ fn trig_pair(graph: &Graph, arg: Id, live: &[bool]) -> (Option<usize>, Option<us
     (find(Node::Sin(arg)), find(Node::Cos(arg)))
 }
 
-/// `sin`, `cos` or both of `arg`, emitted at the first of the two nodes.
-fn sin_cos(names: &Names, id: Id, arg: Id, live: &[bool], ops: &mut OpCounts) -> Option<TokenStream> {
-    let pair = trig_pair(names.graph, arg, live);
-    let first = pair.0.into_iter().chain(pair.1).min();
-    if first != Some(id.0 as usize) {
+/// `sin`, `cos` or both of `arg`, emitted at the first of the two nodes
+/// (`trig_done[arg]` marks it emitted).
+fn sin_cos(names: &Names, arg: Id, trig_done: &mut [bool], live: &[bool], ops: &mut OpCounts) -> Option<TokenStream> {
+    if std::mem::replace(&mut trig_done[arg.0 as usize], true) {
         return None;
     }
+    let pair = trig_pair(names.graph, arg, live);
     ops.sin_cos += 1;
     let x = names.operand(arg);
     let (s, c) = (names.sin(arg), names.cos(arg));

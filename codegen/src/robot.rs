@@ -161,7 +161,7 @@ enum Zeros {
 }
 
 /// Stores of a symmetric column-major matrix from its upper triangle.
-fn symmetric_stores(graph: &Graph, nv: usize, ids: &[Id], out: &TokenStream, zeros: Zeros) -> Vec<(TokenStream, Id)> {
+fn symmetric_stores(graph: &Graph, nv: usize, ids: &[Id], zeros: Zeros) -> Vec<(TokenStream, Id)> {
     let mut stores = Vec::new();
     for j in 0..nv {
         for i in 0..=j {
@@ -170,9 +170,9 @@ fn symmetric_stores(graph: &Graph, nv: usize, ids: &[Id], out: &TokenStream, zer
                 continue;
             }
             let (a, b) = (index(i + j * nv), index(j + i * nv));
-            stores.push((quote!(#out[#a]), id));
+            stores.push((quote!([#a]), id));
             if i != j {
-                stores.push((quote!(#out[#b]), id));
+                stores.push((quote!([#b]), id));
             }
         }
     }
@@ -180,14 +180,23 @@ fn symmetric_stores(graph: &Graph, nv: usize, ids: &[Id], out: &TokenStream, zer
 }
 
 /// Stores of a dense slice.
-fn dense_stores(ids: &[Id], out: &TokenStream) -> Vec<(TokenStream, Id)> {
+fn dense_stores(ids: &[Id]) -> Vec<(TokenStream, Id)> {
     ids.iter()
         .enumerate()
         .map(|(i, id)| {
             let i = index(i);
-            (quote!(#out[#i]), *id)
+            (quote!([#i]), *id)
         })
         .collect()
+}
+
+/// `let [name0, name1, ..] = &mut container[..]` for a slice whose length
+/// `n` is checked above: each element a `&mut` of its own, so that the
+/// stores into all of them can be bound at once.
+fn split(container: &TokenStream, name: &str, n: usize) -> (TokenStream, Vec<Ident>) {
+    let names: Vec<Ident> = (0..n).map(|i| ident(&format!("{name}{i}"))).collect();
+    let split = quote!(let [#(#names),*] = &mut #container[..] else { unreachable!("the length is checked above") };);
+    (split, names)
 }
 
 /// Indices `k + i nv` of the entries the tree factorisation reads and
@@ -244,7 +253,7 @@ fn factorization_functions(model: &Model) -> Vec<GeneratedFunction> {
             .zip(at)
             .map(|(id, &i)| {
                 let i = index(i);
-                (quote!(o[#i]), *id)
+                (quote!([#i]), *id)
             })
             .collect()
     };
@@ -254,10 +263,7 @@ fn factorization_functions(model: &Model) -> Vec<GeneratedFunction> {
             None,
             number,
             quote!(assert_eq!(m.len(), #nn); assert_eq!(l.len(), #nn);),
-            vec![StoreBlock {
-                setup: quote!(let o = l;),
-                stores: stores(&factors, &pattern),
-            }],
+            vec![StoreBlock::slice(quote!(l), nv * nv, stores(&factors, &pattern))],
         )
     };
     let x_ids: Vec<Id> = x.iter().map(|s| s.0).collect();
@@ -268,10 +274,11 @@ fn factorization_functions(model: &Model) -> Vec<GeneratedFunction> {
             None,
             number,
             quote!(assert_eq!(l.len(), #nn); let b: [#ty; #nvt] = (&*x).try_into().expect("x has nv values");),
-            vec![StoreBlock {
-                setup: quote!(let o = x;),
-                stores: stores(&x_ids, &(0..nv).collect::<Vec<_>>()),
-            }],
+            vec![StoreBlock::slice(
+                quote!(x),
+                nv,
+                stores(&x_ids, &(0..nv).collect::<Vec<_>>()),
+            )],
         )
     };
     let mut out = Vec::new();
@@ -341,30 +348,32 @@ pub fn functions(model: &Model) -> Vec<GeneratedFunction> {
             out.push(GeneratedFunction::emit(&r.graph, &make(number), &var));
         }
     };
-    let o = quote!(o);
     push("mass_matrix", &|number| {
         declared(
             "mass_matrix",
             None,
             number,
             quote!(#q_check assert_eq!(m.len(), #nn);),
-            vec![StoreBlock {
-                setup: quote!(let o = m;),
-                stores: symmetric_stores(&r.graph, nv, &r.m, &o, Zeros::Stored),
-            }],
+            vec![StoreBlock::slice(
+                quote!(m),
+                nv * nv,
+                symmetric_stores(&r.graph, nv, &r.m, Zeros::Stored),
+            )],
         )
     });
     for (a, arm) in model.arms.iter().enumerate() {
+        let (split_dm, dm) = split(&quote!(dm), "dm", arm.joints.len());
         let blocks = || {
             arm.joints
                 .clone()
-                .enumerate()
-                .map(|(local, k)| {
-                    let local = index(local);
-                    StoreBlock {
-                        setup: quote!(let o = dm[#local].as_mut_slice(); assert_eq!(o.len(), #nn); o.fill(0.0);),
-                        stores: symmetric_stores(&r.graph, nv, &r.dm[k], &o, Zeros::Filled),
-                    }
+                .zip(&dm)
+                .map(|(k, dm)| StoreBlock {
+                    zeroed: true,
+                    ..StoreBlock::slice(
+                        quote!(#dm.as_mut_slice()),
+                        nv * nv,
+                        symmetric_stores(&r.graph, nv, &r.dm[k], Zeros::Filled),
+                    )
                 })
                 .collect()
         };
@@ -375,7 +384,7 @@ pub fn functions(model: &Model) -> Vec<GeneratedFunction> {
                 "mass_matrix_derivatives",
                 Some((a, &which)),
                 number,
-                quote!(#q_check assert_eq!(dm.len(), #count);),
+                quote!(#q_check assert_eq!(dm.len(), #count); #split_dm),
                 blocks(),
             )
         });
@@ -386,42 +395,36 @@ pub fn functions(model: &Model) -> Vec<GeneratedFunction> {
             None,
             number,
             quote!(#q_check #eta_check assert_eq!(c.len(), #nvt);),
-            vec![StoreBlock {
-                setup: quote!(let o = c;),
-                stores: dense_stores(&r.c, &o),
-            }],
+            vec![StoreBlock::slice(quote!(c), nv, dense_stores(&r.c))],
         )
     });
     let arms = index(model.arms.len());
+    let (split_jac, jac) = split(&quote!(jac), "jac", model.arms.len());
     push("tip_jacobians", &|number| {
         declared(
             "tip_jacobians",
             None,
             number,
-            quote!(#q_check assert_eq!(jac.len(), #arms);),
-            jacobian_blocks(&r, quote!(jac)),
+            quote!(#q_check assert_eq!(jac.len(), #arms); #split_jac),
+            jacobian_blocks(&r, &jac),
         )
     });
+    let (split_poses, poses) = split(&quote!(poses), "pose", model.arms.len());
     push("tip_poses", &|number| {
         declared(
             "tip_poses",
             None,
             number,
-            quote!(#q_check assert_eq!(poses.len(), #arms);),
-            pose_blocks(&r, quote!(poses)),
+            quote!(#q_check assert_eq!(poses.len(), #arms); #split_poses),
+            pose_blocks(&r, &poses),
         )
     });
+    let (split_acc, acc) = split(&quote!(acc), "acc", model.arms.len());
     let acc_blocks = || {
         r.bias_acc
             .iter()
-            .enumerate()
-            .map(|(a, ids)| {
-                let a = index(a);
-                StoreBlock {
-                    setup: quote!(let o = &mut acc[#a];),
-                    stores: dense_stores(ids, &o),
-                }
-            })
+            .zip(&acc)
+            .map(|(ids, acc)| StoreBlock::place(quote!(#acc), dense_stores(ids)))
             .collect()
     };
     push("tip_bias_accelerations", &|number| {
@@ -429,7 +432,7 @@ pub fn functions(model: &Model) -> Vec<GeneratedFunction> {
             "tip_bias_accelerations",
             None,
             number,
-            quote!(#q_check #eta_check assert_eq!(acc.len(), #arms);),
+            quote!(#q_check #eta_check assert_eq!(acc.len(), #arms); #split_acc),
             acc_blocks(),
         )
     });
@@ -444,11 +447,8 @@ pub fn functions(model: &Model) -> Vec<GeneratedFunction> {
             number,
             quote!(#q_check #eta_check assert_eq!(force.len(), #nvt); assert_eq!(acc.len(), #nvt);),
             vec![
-                factor_block(&r, &pattern, quote!(let o = l; assert_eq!(o.len(), #nn);)),
-                StoreBlock {
-                    setup: quote!(let o = acc;),
-                    stores: dense_stores(&r.acc, &o),
-                },
+                factor_block(&r, &pattern, quote!(l), nv * nv),
+                StoreBlock::slice(quote!(acc), nv, dense_stores(&r.acc)),
             ],
         )
     });
@@ -468,95 +468,83 @@ fn stage_function(
     eta_check: &TokenStream,
 ) -> Function {
     let nv = model.nv();
-    let (arms, nn, nvt) = (index(model.arms.len()), index(nv * nv), index(nv));
-    let o = quote!(o);
+    let arms = index(model.arms.len());
     let pattern = factor_pattern(&velocity_parents(model));
+    let factors = match number {
+        Number::F64 => quote!(out.factors.factors_mut()),
+        Number::Lanes => quote!(out.factors.as_mut_slice()),
+    };
     let mut outputs = vec![
-        StoreBlock {
-            setup: quote!(let o = out.m.as_mut_slice(); assert_eq!(o.len(), #nn);),
-            stores: symmetric_stores(&r.graph, nv, &r.m, &o, Zeros::Stored),
-        },
-        factor_block(
-            r,
-            &pattern,
-            match number {
-                Number::F64 => quote!(let o = out.factors.factors_mut(); assert_eq!(o.len(), #nn);),
-                Number::Lanes => quote!(let o = out.factors.as_mut_slice(); assert_eq!(o.len(), #nn);),
-            },
+        StoreBlock::slice(
+            quote!(out.m.as_mut_slice()),
+            nv * nv,
+            symmetric_stores(&r.graph, nv, &r.m, Zeros::Stored),
         ),
-        StoreBlock {
-            setup: quote!(let o = out.c.as_mut_slice(); assert_eq!(o.len(), #nvt);),
-            stores: dense_stores(&r.c, &o),
-        },
+        factor_block(r, &pattern, factors, nv * nv),
+        StoreBlock::slice(quote!(out.c.as_mut_slice()), nv, dense_stores(&r.c)),
     ];
-    outputs.extend(jacobian_blocks(r, quote!(out.jacobians)));
-    outputs.extend(pose_blocks(r, quote!(out.tip_poses)));
+    let (split_jac, jac) = split(&quote!(out.jacobians), "jac", model.arms.len());
+    let (split_poses, poses) = split(&quote!(out.tip_poses), "pose", model.arms.len());
+    outputs.extend(jacobian_blocks(r, &jac));
+    outputs.extend(pose_blocks(r, &poses));
     declared(
         "stage",
         None,
         number,
-        quote!(#q_check #eta_check assert_eq!(out.jacobians.len(), #arms); assert_eq!(out.tip_poses.len(), #arms);),
+        quote!(
+            #q_check #eta_check
+            assert_eq!(out.jacobians.len(), #arms); assert_eq!(out.tip_poses.len(), #arms);
+            #split_jac #split_poses
+        ),
         outputs,
     )
 }
 
-/// Stores of the tree factors at `pattern` into `o`, bound by `setup`.
-fn factor_block(r: &Recorded, pattern: &[usize], setup: TokenStream) -> StoreBlock {
+/// Stores of the tree factors at `pattern` into the slice `target` of
+/// `len` values.
+fn factor_block(r: &Recorded, pattern: &[usize], target: TokenStream, len: usize) -> StoreBlock {
     let stores = r
         .factors
         .iter()
         .zip(pattern)
         .map(|(id, &i)| {
             let i = index(i);
-            (quote!(o[#i]), *id)
+            (quote!([#i]), *id)
         })
         .collect();
-    StoreBlock { setup, stores }
+    StoreBlock::slice(target, len, stores)
 }
 
-/// Stores of Jb and Jm of every arm into the `TipJacobian` slice `jac`.
-fn jacobian_blocks(r: &Recorded, jac: TokenStream) -> Vec<StoreBlock> {
-    let o = quote!(o);
+/// Stores of Jb and Jm of every arm into its `TipJacobian`, `jac[a]`.
+fn jacobian_blocks(r: &Recorded, jac: &[Ident]) -> Vec<StoreBlock> {
     r.jac
         .iter()
-        .enumerate()
-        .flat_map(|(a, (jb, jm))| {
-            let a = index(a);
-            let len = index(jm.len());
+        .zip(jac)
+        .flat_map(|((jb, jm), jac)| {
             [
-                StoreBlock {
-                    setup: quote!(let o = #jac[#a].base.as_mut_slice();),
-                    stores: dense_stores(jb, &o),
-                },
-                StoreBlock {
-                    setup: quote!(let o = #jac[#a].joints.as_mut_slice(); assert_eq!(o.len(), #len);),
-                    stores: dense_stores(jm, &o),
-                },
+                StoreBlock::slice(quote!(#jac.base.as_mut_slice()), jb.len(), dense_stores(jb)),
+                StoreBlock::slice(quote!(#jac.joints.as_mut_slice()), jm.len(), dense_stores(jm)),
             ]
         })
         .collect()
 }
 
-/// Stores of every tip pose into the `Pose` slice `poses`.
-fn pose_blocks(r: &Recorded, poses: TokenStream) -> Vec<StoreBlock> {
+/// Stores of every tip pose into its `Pose`, `poses[a]`.
+fn pose_blocks(r: &Recorded, poses: &[Ident]) -> Vec<StoreBlock> {
     r.poses
         .iter()
-        .enumerate()
-        .map(|(a, (rot, origin))| {
-            let a = index(a);
+        .zip(poses)
+        .map(|((rot, origin), pose)| {
             let mut stores = Vec::new();
             for (i, id) in rot.iter().enumerate() {
                 let (row, col) = (index(i / 3), index(i % 3));
-                stores.push((quote!(p.rotation[#row][#col]), *id));
+                stores.push((quote!(.rotation[#row][#col]), *id));
             }
             for (i, id) in origin.iter().enumerate() {
                 let i = index(i);
-                stores.push((quote!(p.origin[#i]), *id));
+                stores.push((quote!(.origin[#i]), *id));
             }
-            StoreBlock {
-                setup: quote!(let p = &mut #poses[#a];),
-                stores,
-            }
+            StoreBlock::place(quote!(#pose), stores)
         })
         .collect()
 }
