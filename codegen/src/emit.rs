@@ -327,7 +327,7 @@ pub fn emit(graph: &Graph, f: &Function, var: VarNames) -> Emitted {
             }
         }
     }
-    debug_assert!(stores.all_taken(), "every store follows its value");
+    assert!(stores.all_taken(), "a store whose value is never emitted");
     let (name, params, checks, doc) = (&f.name, &f.params, &f.checks, &f.doc);
     let per = if f.number == Number::Lanes { " per lane" } else { "" };
     let doc = format!("{doc}\n\nOperation count{per}: {ops}.");
