@@ -362,8 +362,12 @@ impl Stores {
 
     /// The stores of `id`'s value (once: later calls give none).
     fn take(&mut self, names: &Names, id: Id) -> Vec<TokenStream> {
+        let stores = std::mem::take(&mut self.of[id.0 as usize]);
+        if stores.is_empty() {
+            return Vec::new();
+        }
         let value = names.operand(id);
-        std::mem::take(&mut self.of[id.0 as usize])
+        stores
             .into_iter()
             .map(|(b, place)| {
                 let name = block_name(b);
