@@ -23,6 +23,7 @@ use crate::backend::{self, Backend};
 use crate::output::figures::{self, ArmJoints};
 use crate::output::replay::Replay;
 use crate::output::table::{self, Table};
+use crate::output::{Job, run_longest_first};
 
 /// Simulate a scenario (YAML: robot, initial state, controller, loads, and
 /// for a capture target, grasp, base control; see docs/simulation.md) and
@@ -251,25 +252,69 @@ fn replay_line(p: &study::SampledParameters) -> String {
 
 /// Writes `state.csv`, `timeseries.csv`, `summary.json` (a capture), the
 /// figures and, with `replay`, `replay.html` of a finished run into `dir`;
-/// returns the files written. The figures are drawn on a second thread
-/// while the tables and the replay are written.
+/// returns the files written, in that order. Each file is a job of
+/// [`run_longest_first`]: the machine's cores write and draw them at once.
 pub fn write_outputs(dir: &Path, scenario: &Scenario, f: &Finished, replay: bool) -> Result<Vec<PathBuf>, CliError> {
     let (state_table, timeseries) = f.tables(scenario);
-    let arms = arm_joints(scenario);
-    let figures =
-        || figures::draw_all(dir, &scenario.name, &timeseries, &arms).map_err(|e| CliError::Failure(e.to_string()));
-    let (written, figures) = std::thread::scope(|scope| {
-        let figures = scope.spawn(figures);
-        let written = write_files(dir, scenario, f, [&state_table, &timeseries], replay);
-        let figures = figures
-            .join()
-            .unwrap_or_else(|_| Err(CliError::Failure("drawing the figures panicked".into())));
-        (written, figures)
-    });
-    let (mut files, replay) = written?;
-    files.extend(figures?);
-    files.extend(replay);
-    Ok(files)
+    let figures = figures::all(&scenario.name, &timeseries, &arm_joints(scenario));
+    let mut jobs = vec![
+        table_job(dir, "state.csv", &state_table),
+        table_job(dir, "timeseries.csv", &timeseries),
+    ];
+    if let Some(report) = &f.capture {
+        jobs.push(job(0, move || write_summary(dir, report)));
+    }
+    jobs.extend(figures.iter().map(|figure| {
+        job(figure.points(), move || {
+            figure.draw(dir).map_err(|e| CliError::Failure(e.to_string()))
+        })
+    }));
+    let rec = &f.recorder;
+    if replay && !rec.is_empty() {
+        let grasp = f.capture.as_ref().and_then(|r| r.time_to_grasp_s);
+        let page = move || {
+            let page = Replay::new(scenario, rec, &f.handles, grasp);
+            page.write(dir).map_err(|e| io(&dir.join("replay.html"), e))
+        };
+        jobs.push(job(rec.len(), page));
+    }
+    run_longest_first(jobs)
+        .into_iter()
+        .map(|written| written.unwrap_or_else(|_| Err(CliError::Failure("writing the outputs panicked".into()))))
+        .collect()
+}
+
+/// A job of [`write_outputs`] that writes the file it returns.
+fn job<'a>(
+    cost: usize,
+    run: impl FnOnce() -> Result<PathBuf, CliError> + Send + 'a,
+) -> Job<'a, Result<PathBuf, CliError>> {
+    Job {
+        cost,
+        run: Box::new(run),
+    }
+}
+
+/// The job that writes `table` as `dir/name`.
+fn table_job<'a>(dir: &'a Path, name: &'static str, table: &'a Table) -> Job<'a, Result<PathBuf, CliError>> {
+    job(table.rows() * table.names().len(), move || {
+        let path = dir.join(name);
+        table.write_csv(&path).map_err(|e| io(&path, e))?;
+        Ok(path)
+    })
+}
+
+/// Writes a capture's `summary.json` into `dir`.
+fn write_summary(dir: &Path, report: &CaptureReport) -> Result<PathBuf, CliError> {
+    let path = dir.join("summary.json");
+    let text = serde_json::to_string_pretty(&report.to_json()).map_err(|e| CliError::Failure(e.to_string()))?;
+    std::fs::write(&path, text + "\n").map_err(|e| io(&path, e))?;
+    Ok(path)
+}
+
+/// An error writing `path`.
+fn io(path: &Path, e: std::io::Error) -> CliError {
+    CliError::Failure(format!("{}: {e}", path.display()))
 }
 
 /// The first joint (1-based) and joint count of each arm, for the figures.
@@ -288,39 +333,6 @@ fn arm_joints(scenario: &Scenario) -> Vec<ArmJoints> {
             j
         })
         .collect()
-}
-
-/// The text outputs of [`write_outputs`]: the two tables, `summary.json`
-/// (a capture), and the replay page with `replay` (returned apart, since it
-/// is listed after the figures).
-fn write_files(
-    dir: &Path,
-    scenario: &Scenario,
-    f: &Finished,
-    [state_table, timeseries]: [&Table; 2],
-    replay: bool,
-) -> Result<(Vec<PathBuf>, Option<PathBuf>), CliError> {
-    let io = |p: &Path, e: std::io::Error| CliError::Failure(format!("{}: {e}", p.display()));
-    let state = dir.join("state.csv");
-    state_table.write_csv(&state).map_err(|e| io(&state, e))?;
-    let series = dir.join("timeseries.csv");
-    timeseries.write_csv(&series).map_err(|e| io(&series, e))?;
-    let mut files = vec![state, series];
-    if let Some(report) = &f.capture {
-        let path = dir.join("summary.json");
-        let text = serde_json::to_string_pretty(&report.to_json()).map_err(|e| CliError::Failure(e.to_string()))?;
-        std::fs::write(&path, text + "\n").map_err(|e| io(&path, e))?;
-        files.push(path);
-    }
-    let rec = &f.recorder;
-    let page = if replay && !rec.is_empty() {
-        let grasp = f.capture.as_ref().and_then(|r| r.time_to_grasp_s);
-        let page = Replay::new(scenario, rec, &f.handles, grasp);
-        Some(page.write(dir).map_err(|e| io(&dir.join("replay.html"), e))?)
-    } else {
-        None
-    };
-    Ok((files, page))
 }
 
 /// `[a, b, c]` with `digits` significant decimals.

@@ -352,39 +352,49 @@ fn base(t: &Table) -> Vec<Panel> {
     panels
 }
 
-/// Draws every figure of a run into `dir`; returns the files written.
-pub fn draw_all(dir: &Path, scenario: &str, t: &Table, arms: &[ArmJoints]) -> Result<Vec<PathBuf>, PlotError> {
-    let has_analytic = t.names().iter().any(|n| n.ends_with("_analytic"));
-    let mut figures: Vec<(&str, String, usize, Vec<Panel>)> = Vec::new();
-    if has_analytic {
-        figures.push((
-            "fig5.png",
-            format!("{scenario}: static load response (paper Fig. 5)"),
-            2,
-            fig5(t, arms),
-        ));
+/// One figure of a run: its file, title, panel columns and panels.
+pub struct Figure {
+    /// File name (`fig6.png`, ...).
+    pub file: &'static str,
+    title: String,
+    columns: usize,
+    panels: Vec<Panel>,
+}
+
+impl Figure {
+    /// Draws the figure into `dir`; returns its path.
+    pub fn draw(&self, dir: &Path) -> Result<PathBuf, PlotError> {
+        let path = dir.join(self.file);
+        plots::draw(&path, &self.title, self.columns, &self.panels)?;
+        Ok(path)
+    }
+
+    /// The points of all its curves (the work of drawing it).
+    pub fn points(&self) -> usize {
+        self.panels.iter().flat_map(|p| &p.series).map(|s| s.x.len()).sum()
+    }
+}
+
+/// Every figure of a run, in the order they are listed.
+pub fn all(scenario: &str, t: &Table, arms: &[ArmJoints]) -> Vec<Figure> {
+    let figure = |file, title, columns, panels| Figure {
+        file,
+        title,
+        columns,
+        panels,
+    };
+    let mut figures = Vec::new();
+    if t.names().iter().any(|n| n.ends_with("_analytic")) {
+        let title = format!("{scenario}: static load response (paper Fig. 5)");
+        figures.push(figure("fig5.png", title, 2, fig5(t, arms)));
     }
     if t.column("target_rate_deg_s").is_some() {
-        figures.push((
-            "fig6.png",
-            format!("{scenario}: capture of a tumbling target (paper Fig. 6)"),
-            2,
-            fig6(t, arms),
-        ));
+        let title = format!("{scenario}: capture of a tumbling target (paper Fig. 6)");
+        figures.push(figure("fig6.png", title, 2, fig6(t, arms)));
     }
-    figures.push((
-        "tips.png",
-        format!("{scenario}: end-effectors in inertial space"),
-        3,
-        tips(t, arms.len()),
-    ));
-    figures.push(("joints.png", format!("{scenario}: joints"), 2, joints(t, arms)));
-    figures.push(("base.png", format!("{scenario}: base"), 2, base(t)));
-    let mut written = Vec::new();
-    for (file, title, columns, panels) in figures {
-        let path = dir.join(file);
-        plots::draw(&path, &title, columns, &panels)?;
-        written.push(path);
-    }
-    Ok(written)
+    let title = format!("{scenario}: end-effectors in inertial space");
+    figures.push(figure("tips.png", title, 3, tips(t, arms.len())));
+    figures.push(figure("joints.png", format!("{scenario}: joints"), 2, joints(t, arms)));
+    figures.push(figure("base.png", format!("{scenario}: base"), 2, base(t)));
+    figures
 }
