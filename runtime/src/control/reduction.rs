@@ -296,12 +296,17 @@ impl<T: Real> Reduction<T> {
     pub fn failures(&self, l: usize) -> Failures {
         // Every value tested, without early exit (the tests are cheap and
         // the loop then has no branch per value); NaN fails both tests.
-        let lanes = T::LANES;
-        let pivots = T::flat(&self.pivots).iter().skip(l).step_by(lanes);
-        let definite = pivots.fold(true, |ok, &s| ok & (s > 0.0) & (s < f64::INFINITY));
-        let n = self.joint_count();
-        let diagonal = T::flat(&self.lu).iter().skip(l).step_by((n + 1) * lanes);
-        let pivots_usable = diagonal.fold(true, |ok, &inv| ok & (inv.abs() < f64::INFINITY) & (inv != 0.0));
+        // Indexed, not `step_by`, which costs a call per value here.
+        let (lanes, pivots, lu) = (T::LANES, T::flat(&self.pivots), T::flat(&self.lu));
+        let definite = (0..6).fold(true, |ok, i| {
+            let s = pivots[i * lanes + l];
+            ok & (s > 0.0) & (s < f64::INFINITY)
+        });
+        let n = if lu.is_empty() { 0 } else { self.joint_count() };
+        let pivots_usable = (0..n).fold(true, |ok, i| {
+            let inv = lu[i * (n + 1) * lanes + l];
+            ok & (inv.abs() < f64::INFINITY) & (inv != 0.0)
+        });
         Failures {
             base_inertia: !definite,
             elimination: !self.lu.is_empty() && !pivots_usable,

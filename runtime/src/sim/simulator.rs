@@ -159,11 +159,19 @@ impl Plant {
     /// unless `tip_loads` (a caller in lockstep adds it on lanes).
     fn generalized_force(&mut self, t: f64, tip_loads: bool) -> Result<(), SimError> {
         let s = &self.snapshot;
-        for i in 0..6 {
-            self.force[i] = self.base_actuator[i] + self.loads.base[i] - s.c[i];
+        let (base, joints) = self.force.split_at_mut(6);
+        let (c_base, c_joints) = s.c.as_slice().split_at(6);
+        for (f, ((a, l), c)) in base
+            .iter_mut()
+            .zip(self.base_actuator.iter().zip(&self.loads.base).zip(c_base))
+        {
+            *f = a + l - c;
         }
-        for (j, f) in self.force[6..].iter_mut().enumerate() {
-            *f = self.tau[j] + self.loads.joints[j] - s.c[6 + j];
+        for (f, ((t, l), c)) in joints
+            .iter_mut()
+            .zip(self.tau.iter().zip(&self.loads.joints).zip(c_joints))
+        {
+            *f = t + l - c;
         }
         if tip_loads {
             for (a, arm) in self.dynamics.model().arms.iter().enumerate() {
