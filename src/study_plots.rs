@@ -42,26 +42,32 @@ const RUNS_PER_BIN: usize = 10;
 /// their logarithm (log-uniform draws).
 const LOG_PARAMETER_SPAN: f64 = 10.0;
 
-/// Draws the study's plots into `dir`; returns the files written.
-pub fn draw_study(
-    dir: &Path,
-    title: &str,
-    columns: &Columns,
-    rows: &[Row],
-    summary: &Summary,
-) -> Result<Vec<PathBuf>, String> {
-    let mut files = Vec::new();
+/// Draws `histograms.png` of the metrics of `rows` into `dir` (none if no
+/// metric has values).
+pub fn draw_histograms(dir: &Path, title: &str, columns: &Columns, rows: &[Row]) -> Result<Option<PathBuf>, String> {
     let panels: Vec<Panel> = columns
         .metrics
         .iter()
         .enumerate()
         .filter_map(|(i, name)| histogram(name, i, rows))
         .collect();
-    if !panels.is_empty() {
-        let path = dir.join(HISTOGRAMS);
-        draw(&path, &format!("{title}: metrics over {} runs", rows.len()), 2, &panels).map_err(|e| e.to_string())?;
-        files.push(path);
+    if panels.is_empty() {
+        return Ok(None);
     }
+    let path = dir.join(HISTOGRAMS);
+    draw(&path, &format!("{title}: metrics over {} runs", rows.len()), 2, &panels).map_err(|e| e.to_string())?;
+    Ok(Some(path))
+}
+
+/// Draws `success_vs_parameters.png` into `dir` (none if no parameter
+/// goes with success).
+pub fn draw_success(
+    dir: &Path,
+    title: &str,
+    columns: &Columns,
+    rows: &[Row],
+    summary: &Summary,
+) -> Result<Option<PathBuf>, String> {
     let panels: Vec<Panel> = summary
         .most_influential(2)
         .iter()
@@ -71,18 +77,13 @@ pub fn draw_study(
             success_rate(p, i, r, rows)
         })
         .collect();
-    if !panels.is_empty() {
-        let path = dir.join(SUCCESS);
-        draw(
-            &path,
-            &format!("{title}: success rate against the most influential parameters"),
-            panels.len(),
-            &panels,
-        )
-        .map_err(|e| e.to_string())?;
-        files.push(path);
+    if panels.is_empty() {
+        return Ok(None);
     }
-    Ok(files)
+    let path = dir.join(SUCCESS);
+    let heading = format!("{title}: success rate against the most influential parameters");
+    draw(&path, &heading, panels.len(), &panels).map_err(|e| e.to_string())?;
+    Ok(Some(path))
 }
 
 /// Draws `envelopes.png` of the retained histories `kept` (none if no run

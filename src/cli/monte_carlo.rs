@@ -18,7 +18,7 @@ use spacearm_runtime::study::{
 use super::CliError;
 use crate::backend::{self, Backend};
 use crate::generated;
-use crate::output::table;
+use crate::output::{Job, run_longest_first, table};
 use crate::study_plots;
 
 /// Run a Monte-Carlo study: the scenario with its `study:` parameters
@@ -373,9 +373,9 @@ pub fn plot_title(scenario: &str) -> String {
         .map_or_else(|| scenario.to_string(), |s| s.to_string_lossy().into_owned())
 }
 
-/// Draws the plots of a finished folder; returns every file of it. With
-/// `threads` > 1 the study's plots and the retained histories (their
-/// files and envelopes) are written at the same time.
+/// Draws the plots of a finished folder; returns every file of it. The
+/// histograms, the success rates and the retained histories (their files
+/// and envelopes) are jobs of [`run_longest_first`] on `threads` threads.
 pub fn finish_outputs(
     dir: &Path,
     title: &str,
@@ -384,30 +384,47 @@ pub fn finish_outputs(
     summary: &Summary,
     threads: usize,
 ) -> Result<Vec<PathBuf>, CliError> {
-    let plots = || study_plots::draw_study(dir, title, columns, rows, summary).map_err(CliError::Failure);
-    let retained = || -> Result<Vec<PathBuf>, CliError> {
+    let plot = |e: String| CliError::Failure(e);
+    let listed = |file: Option<PathBuf>| file.into_iter().collect::<Vec<_>>();
+    let values = rows.len() * (columns.metrics.len() + columns.parameters.len());
+    let histograms = move || {
+        study_plots::draw_histograms(dir, title, columns, rows)
+            .map(listed)
+            .map_err(plot)
+    };
+    let success = move || {
+        study_plots::draw_success(dir, title, columns, rows, summary)
+            .map(listed)
+            .map_err(plot)
+    };
+    let retained = move || -> Result<Vec<PathBuf>, CliError> {
         let Some(kept) = output::finish_retained(dir, rows).map_err(study_error)? else {
             return Ok(Vec::new());
         };
         let mut files = [retain::RETAINED, retain::STORE].map(|f| dir.join(f)).to_vec();
-        files.extend(study_plots::draw_envelopes(dir, title, &kept, rows).map_err(CliError::Failure)?);
+        files.extend(study_plots::draw_envelopes(dir, title, &kept, rows).map_err(plot)?);
         Ok(files)
     };
-    let (plots, retained) = if threads > 1 {
-        std::thread::scope(|scope| {
-            let plots = scope.spawn(plots);
-            let retained = retained();
-            let plots = plots
-                .join()
-                .unwrap_or_else(|_| Err(CliError::Failure("drawing the study's plots panicked".into())));
-            (plots, retained)
-        })
-    } else {
-        (plots(), retained())
-    };
+    // The retained histories' store, 8 bytes a value, is their work.
+    let stored = std::fs::metadata(dir.join(retain::STORE)).map_or(0, |m| m.len() as usize / 8);
+    let jobs: Vec<Job<'_, Result<Vec<PathBuf>, CliError>>> = vec![
+        Job {
+            cost: values,
+            run: Box::new(histograms),
+        },
+        Job {
+            cost: rows.len(),
+            run: Box::new(success),
+        },
+        Job {
+            cost: stored,
+            run: Box::new(retained),
+        },
+    ];
     let mut files: Vec<PathBuf> = [RUNS, SUMMARY, STUDY].iter().map(|f| dir.join(f)).collect();
-    files.extend(plots?);
-    files.extend(retained?);
+    for written in run_longest_first(threads, jobs) {
+        files.extend(written.unwrap_or_else(|_| Err(CliError::Failure("drawing the study's plots panicked".into())))?);
+    }
     Ok(files)
 }
 

@@ -278,7 +278,8 @@ pub fn write_outputs(dir: &Path, scenario: &Scenario, f: &Finished, replay: bool
         };
         jobs.push(job(rec.len(), page));
     }
-    run_longest_first(jobs)
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    run_longest_first(cores, jobs)
         .into_iter()
         .map(|written| written.unwrap_or_else(|_| Err(CliError::Failure("writing the outputs panicked".into()))))
         .collect()

@@ -1,6 +1,7 @@
 //! What `spacearm simulate` writes: the CSV tables ([`table`]), the PNG
 //! figures ([`figures`], drawn with [`plots`]) and the 3-D replay page
-//! ([`replay`]), each file a [`Job`] of [`run_longest_first`].
+//! ([`replay`]); each file of `simulate` and of a study's end is a [`Job`]
+//! of [`run_longest_first`].
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Mutex;
@@ -20,20 +21,12 @@ pub struct Job<'a, T> {
     pub run: Box<dyn FnOnce() -> T + Send + 'a>,
 }
 
-/// Runs `jobs` on the machine's cores (one thread per core, at most one
-/// per job), the costliest first, each thread taking the next when it has
-/// finished one (longest processing time first: the threads end close
-/// together); returns each job's result, or `Err` if it panicked, in the
-/// order of `jobs`.
-pub fn run_longest_first<T: Send>(jobs: Vec<Job<'_, T>>) -> Vec<std::thread::Result<T>> {
-    run_on(
-        std::thread::available_parallelism().map_or(1, std::num::NonZero::get),
-        jobs,
-    )
-}
-
-/// [`run_longest_first`] on `threads` threads.
-fn run_on<T: Send>(threads: usize, jobs: Vec<Job<'_, T>>) -> Vec<std::thread::Result<T>> {
+/// Runs `jobs` on `threads` threads (the caller's and `threads - 1` more,
+/// at most one per job), the costliest first, each thread taking the next
+/// when it has finished one (longest processing time first: the threads
+/// end close together); returns each job's result, or `Err` if it
+/// panicked, in the order of `jobs`.
+pub fn run_longest_first<T: Send>(threads: usize, jobs: Vec<Job<'_, T>>) -> Vec<std::thread::Result<T>> {
     let mut order: Vec<usize> = (0..jobs.len()).collect();
     order.sort_by_key(|&i| std::cmp::Reverse(jobs[i].cost));
     let work: Vec<_> = jobs.into_iter().map(|j| Mutex::new(Some(j.run))).collect();
@@ -95,7 +88,7 @@ mod tests {
         let costs = [3, 9, 7, 1, 5];
         for threads in [1, 2, 3, 8] {
             let started = Mutex::new(Vec::new());
-            let results = run_on(threads, jobs(&costs, &started));
+            let results = run_longest_first(threads, jobs(&costs, &started));
             let values: Vec<_> = results.iter().map(|r| r.as_ref().ok().copied()).collect();
             assert_eq!(
                 values,
