@@ -40,11 +40,15 @@ impl Size for usize {
 
 /// Whether every value is finite: an integer reduction over all of them
 /// (no early exit, so it vectorises), true iff no exponent is all ones
-/// (inf and NaN).
+/// (inf and NaN): the exponent field plus one exponent step carries into
+/// the sign bit exactly when the field is all ones (three operations a
+/// value: and, add, or).
 #[inline]
 pub fn all_finite(values: &[f64]) -> bool {
-    let infinite_or_nan = |x: &f64| (((x.to_bits() >> 52) & 0x7ff) + 1) >> 11;
-    values.iter().fold(0, |bad, x| bad | infinite_or_nan(x)) == 0
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    const STEP: u64 = 0x0010_0000_0000_0000;
+    let carries = values.iter().fold(0, |bad, x| bad | ((x.to_bits() & EXPONENT) + STEP));
+    carries >> 63 == 0
 }
 
 /// The sum of `f(a_i, b_i)` over the shorter length, in four interleaved
