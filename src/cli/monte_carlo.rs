@@ -386,7 +386,6 @@ pub fn finish_outputs(
 ) -> Result<Vec<PathBuf>, CliError> {
     let plot = |e: String| CliError::Failure(e);
     let listed = |file: Option<PathBuf>| file.into_iter().collect::<Vec<_>>();
-    let values = rows.len() * (columns.metrics.len() + columns.parameters.len());
     let histograms = move || {
         study_plots::draw_histograms(dir, title, columns, rows)
             .map(listed)
@@ -405,21 +404,13 @@ pub fn finish_outputs(
         files.extend(study_plots::draw_envelopes(dir, title, &kept, rows).map_err(plot)?);
         Ok(files)
     };
-    // The retained histories' store, 8 bytes a value, is their work.
+    // The work of each: the values it plots (the retained histories' store
+    // holds 8 bytes a value).
     let stored = std::fs::metadata(dir.join(retain::STORE)).map_or(0, |m| m.len() as usize / 8);
-    let jobs: Vec<Job<'_, Result<Vec<PathBuf>, CliError>>> = vec![
-        Job {
-            cost: values,
-            run: Box::new(histograms),
-        },
-        Job {
-            cost: rows.len(),
-            run: Box::new(success),
-        },
-        Job {
-            cost: stored,
-            run: Box::new(retained),
-        },
+    let jobs = vec![
+        Job::new(rows.len() * columns.metrics.len(), histograms),
+        Job::new(rows.len(), success),
+        Job::new(stored, retained),
     ];
     let mut files: Vec<PathBuf> = [RUNS, SUMMARY, STUDY].iter().map(|f| dir.join(f)).collect();
     for written in run_longest_first(threads, jobs) {

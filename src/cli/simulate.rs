@@ -262,10 +262,10 @@ pub fn write_outputs(dir: &Path, scenario: &Scenario, f: &Finished, replay: bool
         table_job(dir, "timeseries.csv", &timeseries),
     ];
     if let Some(report) = &f.capture {
-        jobs.push(job(0, move || write_summary(dir, report)));
+        jobs.push(Job::new(0, move || write_summary(dir, report)));
     }
     jobs.extend(figures.iter().map(|figure| {
-        job(figure.points(), move || {
+        Job::new(figure.points(), move || {
             figure.draw(dir).map_err(|e| CliError::Failure(e.to_string()))
         })
     }));
@@ -276,7 +276,7 @@ pub fn write_outputs(dir: &Path, scenario: &Scenario, f: &Finished, replay: bool
             let page = Replay::new(scenario, rec, &f.handles, grasp);
             page.write(dir).map_err(|e| io(&dir.join("replay.html"), e))
         };
-        jobs.push(job(rec.len(), page));
+        jobs.push(Job::new(rec.len(), page));
     }
     let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
     run_longest_first(cores, jobs)
@@ -285,20 +285,9 @@ pub fn write_outputs(dir: &Path, scenario: &Scenario, f: &Finished, replay: bool
         .collect()
 }
 
-/// A job of [`write_outputs`] that writes the file it returns.
-fn job<'a>(
-    cost: usize,
-    run: impl FnOnce() -> Result<PathBuf, CliError> + Send + 'a,
-) -> Job<'a, Result<PathBuf, CliError>> {
-    Job {
-        cost,
-        run: Box::new(run),
-    }
-}
-
 /// The job that writes `table` as `dir/name`.
 fn table_job<'a>(dir: &'a Path, name: &'static str, table: &'a Table) -> Job<'a, Result<PathBuf, CliError>> {
-    job(table.rows() * table.names().len(), move || {
+    Job::new(table.rows() * table.names().len(), move || {
         let path = dir.join(name);
         table.write_csv(&path).map_err(|e| io(&path, e))?;
         Ok(path)

@@ -355,7 +355,7 @@ fn base(t: &Table) -> Vec<Panel> {
 /// One figure of a run: its file, title, panel columns and panels.
 pub struct Figure {
     /// File name (`fig6.png`, ...).
-    pub file: &'static str,
+    file: &'static str,
     title: String,
     columns: usize,
     panels: Vec<Panel>,

@@ -21,6 +21,16 @@ pub struct Job<'a, T> {
     pub run: Box<dyn FnOnce() -> T + Send + 'a>,
 }
 
+impl<'a, T> Job<'a, T> {
+    /// The job `run` of estimated work `cost`.
+    pub fn new(cost: usize, run: impl FnOnce() -> T + Send + 'a) -> Self {
+        Job {
+            cost,
+            run: Box::new(run),
+        }
+    }
+}
+
 /// Runs `jobs` on `threads` threads (the caller's and `threads - 1` more,
 /// at most one per job), the costliest first, each thread taking the next
 /// when it has finished one (longest processing time first: the threads
@@ -69,13 +79,12 @@ mod tests {
     fn jobs<'a>(costs: &[usize], started: &'a Mutex<Vec<usize>>) -> Vec<Job<'a, usize>> {
         costs
             .iter()
-            .map(|&cost| Job {
-                cost,
-                run: Box::new(move || {
+            .map(|&cost| {
+                Job::new(cost, move || {
                     started.lock().unwrap().push(cost);
                     assert_ne!(cost, 7, "the job of cost 7 fails");
                     cost * 10
-                }) as Box<dyn FnOnce() -> usize + Send + 'a>,
+                })
             })
             .collect()
     }
