@@ -67,7 +67,8 @@ pub fn sin_cos_into(x: &[f64], s: &mut [f64], c: &mut [f64]) {
 /// `f64::sin_cos` of the angles the fast path does not reduce.
 #[inline(always)]
 fn fall_back(x: &[f64], s: &mut [f64], c: &mut [f64]) {
-    if x.iter().any(|v| !in_fast_range(*v)) {
+    // A fold, not `any`: without an early exit the test vectorises.
+    if !x.iter().fold(true, |ok, v| ok & in_fast_range(*v)) {
         for ((x, s), c) in x.iter().zip(s.iter_mut()).zip(c.iter_mut()) {
             if !in_fast_range(*x) {
                 (*s, *c) = x.sin_cos();
@@ -103,9 +104,11 @@ fn reduced_sin_cos(x: f64) -> (f64, f64) {
     )
 }
 
+/// c_0 + z (c_1 + z (... + z c_6)), from c_6 (the same bits as a fold
+/// from 0, as 0 z + c_6 = c_6 for the finite z of the fast path).
 #[inline(always)]
 fn horner(c: &[f64; 7], z: f64) -> f64 {
-    c.iter().rev().fold(0.0, |acc, &k| acc * z + k)
+    c[..6].iter().rev().fold(c[6], |acc, &k| acc * z + k)
 }
 
 #[cfg(test)]
