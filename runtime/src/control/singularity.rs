@@ -134,14 +134,19 @@ impl SingularityMonitor {
     fn smallest(&mut self, a: &[f64], start: f64) -> f64 {
         // The reduction with the block count known at compile time for up
         // to 24 rows (its loops then unroll), else at run time.
-        let scale = match self.rows.div_ceil(W) {
-            1 => self.reduce(Fixed::<1>, a),
-            2 => self.reduce(Fixed::<2>, a),
-            3 => self.reduce(Fixed::<3>, a),
-            4 => self.reduce(Fixed::<4>, a),
-            5 => self.reduce(Fixed::<5>, a),
-            6 => self.reduce(Fixed::<6>, a),
-            nb => self.reduce(nb, a),
+        let (k, n) = (self.rows, self.cols);
+        let scale = match (k, n) {
+            (12, 12) => self.reduce(Fixed::<3>, Fixed::<12>, Fixed::<12>, a),
+            (6, 6) => self.reduce(Fixed::<2>, Fixed::<6>, Fixed::<6>, a),
+            _ => match k.div_ceil(W) {
+                1 => self.reduce(Fixed::<1>, k, n, a),
+                2 => self.reduce(Fixed::<2>, k, n, a),
+                3 => self.reduce(Fixed::<3>, k, n, a),
+                4 => self.reduce(Fixed::<4>, k, n, a),
+                5 => self.reduce(Fixed::<5>, k, n, a),
+                6 => self.reduce(Fixed::<6>, k, n, a),
+                nb => self.reduce(nb, k, n, a),
+            },
         };
         if scale == 0.0 {
             return 0.0;
@@ -160,11 +165,12 @@ impl SingularityMonitor {
 
     /// G = A A^T / trace(A A^T), reduced to tridiagonal form into `diag`
     /// and `off2` unless the trace is 0 or not finite; returns the trace.
-    fn reduce(&mut self, nb: impl Size, a: &[f64]) -> f64 {
-        let scale = self.form_gram(nb, a);
+    #[inline(always)]
+    fn reduce(&mut self, nb: impl Size, k: impl Size, n: impl Size, a: &[f64]) -> f64 {
+        let scale = self.form_gram(nb, k, n, a);
         if scale != 0.0 && scale.is_finite() {
             let scratch = [&mut self.v[..], &mut self.w[..]];
-            tridiagonalize(nb, self.rows, &mut self.gram, &mut self.diag, &mut self.off2, scratch);
+            tridiagonalize(nb, k, &mut self.gram, &mut self.diag, &mut self.off2, scratch);
         }
         scale
     }
@@ -172,8 +178,9 @@ impl SingularityMonitor {
     /// G = A A^T / trace(A A^T) into `gram`; returns the trace. Column i of
     /// G is the sum of the columns of A weighted by row i of A: axpys of
     /// whole blocks, G exactly symmetric.
-    fn form_gram(&mut self, nb: impl Size, a: &[f64]) -> f64 {
-        let (k, n, nb) = (self.rows, self.cols, nb.get());
+    #[inline(always)]
+    fn form_gram(&mut self, nb: impl Size, k: impl Size, n: impl Size, a: &[f64]) -> f64 {
+        let (k, n, nb) = (k.get(), n.get(), nb.get());
         for (i, row) in a.chunks_exact(n).enumerate() {
             for (column, x) in self.columns.chunks_exact_mut(nb).zip(row) {
                 flat_mut(column)[i] = *x;
@@ -274,15 +281,16 @@ fn zero_head(v: &mut [Block], count: usize) {
 /// (v and w are zero at rows <= j, so the rows above the active part, left
 /// stale and never read again, and the padding do not change); `scratch`
 /// holds two blocked vectors.
+#[inline(always)]
 fn tridiagonalize(
     nb: impl Size,
-    k: usize,
+    k: impl Size,
     g: &mut [Block],
     diag: &mut [f64],
     off2: &mut [f64],
     scratch: [&mut [Block]; 2],
 ) {
-    let nb = nb.get();
+    let (nb, k) = (nb.get(), k.get());
     let [v, w] = scratch;
     let (v, w) = (&mut v[..nb], &mut w[..nb]);
     let rows = |c: usize| c * nb..(c + 1) * nb;
