@@ -274,17 +274,14 @@ impl<T: Real> Reduction<T> {
         T: 'j,
     {
         let n = n.get();
+        let x = &self.x[..n.div_ceil(BLOCK)];
         for ((jb, jm), (rows, cols)) in jacobians.zip(self.rows.iter().zip(&self.joints)) {
             let p = tip_position(jb);
-            for (b, xb) in self.x.iter().enumerate() {
-                for (i, row) in rows.clone().enumerate() {
-                    let out = &mut self.jh[row * n + BLOCK * b..row * n + (BLOCK * (b + 1)).min(n)];
+            for (i, jh) in self.jh[rows.start * n..rows.end * n].chunks_exact_mut(n).enumerate() {
+                for (out, xb) in jh.chunks_mut(BLOCK).zip(x) {
                     let jb_x = base_to_tip_row(xb, &p, i);
                     out.iter_mut().zip(&jb_x).for_each(|(h, v)| *h = -*v);
                 }
-            }
-            for (i, row) in rows.clone().enumerate() {
-                let jh = &mut self.jh[row * n..(row + 1) * n];
                 for (h, c) in jh[cols.clone()].iter_mut().zip(0..) {
                     *h = *h + jm[i + 6 * c];
                 }
@@ -505,22 +502,40 @@ fn base_to_tip_row<T: Real, const W: usize>(x: &[[T; W]; 6], p: &[T; 3], i: usiz
 /// place (its reciprocal is not finite, [`Reduction::failures`]).
 #[inline(always)]
 fn factor_lu<T: Real>(a: &mut [T], n: impl Size, swaps: &mut [usize]) {
+    let nn = n.get();
+    let (a, swaps) = (&mut a[..nn * nn], &mut swaps[..nn * T::LANES]);
+    // The steps of the 12 x 12 Jh* of two 6-joint arms written out, each
+    // with its index a constant, so that with `n` known at compile time
+    // the loops of every step have constant lengths and unroll.
+    macro_rules! steps {
+        ($($j:literal)*) => { $(eliminate(a, n, $j, swaps);)* };
+    }
+    if nn == 12 {
+        steps!(0 1 2 3 4 5 6 7 8 9 10 11);
+    } else {
+        for j in 0..nn {
+            eliminate(a, n, j, swaps);
+        }
+    }
+}
+
+/// Step `j` of [`factor_lu`]: the pivot row swapped in, the reciprocal
+/// pivot, the multipliers of column j and the update of the rows below.
+#[inline(always)]
+fn eliminate<T: Real>(a: &mut [T], n: impl Size, j: usize, swaps: &mut [usize]) {
     let (lanes, n) = (T::LANES, n.get());
-    let (a, swaps) = (&mut a[..n * n], &mut swaps[..n * lanes]);
-    for j in 0..n {
-        let pivots = &mut swaps[j * lanes..(j + 1) * lanes];
-        T::pivot_rows(a, n, j, pivots);
-        swap_rows(a, n, j, pivots);
-        let inv = T::splat(1.0) / a[j * n + j];
-        a[j * n + j] = inv;
-        let (upper, lower) = a.split_at_mut((j + 1) * n);
-        let rj = &upper[j * n..];
-        for ri in lower.chunks_exact_mut(n) {
-            let m = ri[j] * inv;
-            ri[j] = m;
-            for (v, u) in ri[j + 1..].iter_mut().zip(&rj[j + 1..]) {
-                *v = *v - m * *u;
-            }
+    let pivots = &mut swaps[j * lanes..(j + 1) * lanes];
+    T::pivot_rows(a, n, j, pivots);
+    swap_rows(a, n, j, pivots);
+    let inv = T::splat(1.0) / a[j * n + j];
+    a[j * n + j] = inv;
+    let (upper, lower) = a.split_at_mut((j + 1) * n);
+    let rj = &upper[j * n..];
+    for ri in lower.chunks_exact_mut(n) {
+        let m = ri[j] * inv;
+        ri[j] = m;
+        for (v, u) in ri[j + 1..].iter_mut().zip(&rj[j + 1..]) {
+            *v = *v - m * *u;
         }
     }
 }

@@ -500,7 +500,9 @@ where
     /// The controllers' reduction (Hb = L L^T, X, Jh* and its factors) of
     /// every lane whose controller evaluates at this stage, on lanes from
     /// the lane stage, each lane's copied into its controller. A controller
-    /// of another task layout than the first computes its own.
+    /// of another task layout than the first computes its own. Not inlined,
+    /// so that a profile counts it as control law (`tools/step_breakdown.sh`).
+    #[inline(never)]
     fn supply_reductions(&mut self) {
         let mut due = [false; N];
         for (i, lane) in self.lanes.iter_mut().enumerate() {
