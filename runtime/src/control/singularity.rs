@@ -266,7 +266,7 @@ fn flat_mut(v: &mut [Block]) -> &mut [f64] {
 
 /// Zeroes the first `count` entries of a blocked vector: a blend per block
 /// (no call for a short fill of a length known only at run time).
-#[inline]
+#[inline(always)]
 fn zero_head(v: &mut [Block], count: usize) {
     for (b, x) in v.iter_mut().enumerate() {
         let zeroed = count.saturating_sub(b * W).min(W);
@@ -279,8 +279,9 @@ fn zero_head(v: &mut [Block], count: usize) {
 /// tridiagonal form: its diagonal into `diag`, the squares of its
 /// sub-diagonal into `off2[0..k-1]`. Step j updates columns j+1.. whole
 /// (v and w are zero at rows <= j, so the rows above the active part, left
-/// stale and never read again, and the padding do not change); `scratch`
-/// holds two blocked vectors.
+/// stale and never read again, and the padding do not change; the blocks
+/// wholly above it, where v and w are zero, are skipped); `scratch` holds
+/// two blocked vectors.
 #[inline(always)]
 fn tridiagonalize(
     nb: impl Size,
@@ -290,56 +291,78 @@ fn tridiagonalize(
     off2: &mut [f64],
     scratch: [&mut [Block]; 2],
 ) {
-    let (nb, k) = (nb.get(), k.get());
     let [v, w] = scratch;
-    let (v, w) = (&mut v[..nb], &mut w[..nb]);
-    let rows = |c: usize| c * nb..(c + 1) * nb;
-    for j in 0..k.saturating_sub(2) {
-        // x = g[j+1.., j]; reflect it onto alpha e_1.
-        v.copy_from_slice(&g[rows(j)]);
-        zero_head(v, j + 1);
-        let norm = block_dot(v, v).sqrt();
-        if norm == 0.0 {
-            off2[j] = 0.0;
-            continue;
-        }
-        let x0 = flat(v)[j + 1];
-        let alpha = if x0 > 0.0 { -norm } else { norm };
-        flat_mut(v)[j + 1] -= alpha;
-        let vv = block_dot(v, v);
-        off2[j] = alpha * alpha;
-        if vv == 0.0 {
-            continue;
-        }
-        let tau = 2.0 / vv;
-        // p = S v over the columns of S = g[j+1.., j+1..], then
-        // w = tau p - (tau^2/2)(v.p) v.
-        w.fill(Lanes::splat(0.0));
-        let vf = flat(v);
-        for c in j + 1..k {
-            axpy(w, vf[c], &g[rows(c)]);
-        }
-        zero_head(w, j + 1);
-        let tau_lanes = Lanes::splat(tau);
-        w.iter_mut().for_each(|x| *x = *x * tau_lanes);
-        let kk = 0.5 * tau * block_dot(v, w);
-        axpy(w, -kk, v);
-        // S -= v w^T + w v^T.
-        let (v, w) = (&*v, &*w);
-        let (vf, wf) = (flat(v), flat(w));
-        for c in j + 1..k {
-            let (vc, wc) = (Lanes::splat(vf[c]), Lanes::splat(wf[c]));
-            for ((s, vr), wr) in g[rows(c)].iter_mut().zip(v).zip(w) {
-                *s = *s - (*vr * wc + *wr * vc);
-            }
+    let (v, w) = (&mut v[..nb.get()], &mut w[..nb.get()]);
+    // The steps of a 12 x 12 G written out, each with its index a constant
+    // (its loops, over whole blocks from the first active one, then have
+    // constant lengths and unroll).
+    macro_rules! steps {
+        ($($j:literal)*) => { $(reflect(nb, k, $j, g, v, w, off2);)* };
+    }
+    if k.get() == 12 {
+        steps!(0 1 2 3 4 5 6 7 8 9);
+    } else {
+        for j in 0..k.get().saturating_sub(2) {
+            reflect(nb, k, j, g, v, w, off2);
         }
     }
+    let (nb, k) = (nb.get(), k.get());
     for (i, d) in diag.iter_mut().enumerate().take(k) {
         *d = flat(&g[i * nb..])[i];
     }
     if k >= 2 {
         let last = flat(&g[(k - 2) * nb..])[k - 1];
         off2[k - 2] = last * last;
+    }
+}
+
+/// Step `j` of [`tridiagonalize`]: the reflection of column j below the
+/// diagonal onto its first entry (the square of its norm into `off2[j]`)
+/// and the two-sided update of the columns after j.
+#[inline(always)]
+fn reflect(nb: impl Size, k: impl Size, j: usize, g: &mut [Block], v: &mut [Block], w: &mut [Block], off2: &mut [f64]) {
+    let (nb, k) = (nb.get(), k.get());
+    let rows = |c: usize| c * nb..(c + 1) * nb;
+    // The first block with an active row (> j).
+    let first = (j + 1) / W;
+    // x = g[j+1.., j]; reflect it onto alpha e_1.
+    v.copy_from_slice(&g[rows(j)]);
+    zero_head(v, j + 1);
+    let norm = block_dot(&v[first..], &v[first..]).sqrt();
+    if norm == 0.0 {
+        off2[j] = 0.0;
+        return;
+    }
+    let x0 = flat(v)[j + 1];
+    let alpha = if x0 > 0.0 { -norm } else { norm };
+    flat_mut(v)[j + 1] -= alpha;
+    let vv = block_dot(&v[first..], &v[first..]);
+    off2[j] = alpha * alpha;
+    if vv == 0.0 {
+        return;
+    }
+    let tau = 2.0 / vv;
+    // p = S v over the columns of S = g[j+1.., j+1..], then
+    // w = tau p - (tau^2/2)(v.p) v.
+    w.fill(Lanes::splat(0.0));
+    let vf = flat(v);
+    for c in j + 1..k {
+        axpy(&mut w[first..], vf[c], &g[rows(c)][first..]);
+    }
+    zero_head(w, j + 1);
+    let tau_lanes = Lanes::splat(tau);
+    w.iter_mut().for_each(|x| *x = *x * tau_lanes);
+    let kk = 0.5 * tau * block_dot(&v[first..], &w[first..]);
+    axpy(&mut w[first..], -kk, &v[first..]);
+    // S -= v w^T + w v^T.
+    let (v, w) = (&*v, &*w);
+    let (vf, wf) = (flat(v), flat(w));
+    for c in j + 1..k {
+        let (vc, wc) = (Lanes::splat(vf[c]), Lanes::splat(wf[c]));
+        let (v, w) = (&v[first..], &w[first..]);
+        for ((s, vr), wr) in g[rows(c)][first..].iter_mut().zip(v).zip(w) {
+            *s = *s - (*vr * wc + *wr * vc);
+        }
     }
 }
 
