@@ -341,12 +341,22 @@ impl<T: Real> Reduction<T> {
             // The right-hand side as an n x 1 matrix.
             swap_rows(r, 1, j, &self.swaps[j * lanes..(j + 1) * lanes]);
         }
-        for i in 1..n {
-            r[i] = r[i] - dot(&lu[i * n..i * n + i], &r[..i]);
-        }
-        for i in (0..n).rev() {
+        let forward = |r: &mut [T], i: usize| r[i] = r[i] - dot(&lu[i * n..i * n + i], &r[..i]);
+        let back = |r: &mut [T], i: usize| {
             let row = &lu[i * n..(i + 1) * n];
             r[i] = (r[i] - dot(&row[i + 1..], &r[i + 1..])) * row[i];
+        };
+        // The rows of a 12 x 12 system written out, each index a constant
+        // (the dot products then have constant lengths and unroll).
+        macro_rules! rows {
+            ($step:ident: $($i:literal)*) => { $($step(r, $i);)* };
+        }
+        if n == 12 {
+            rows!(forward: 1 2 3 4 5 6 7 8 9 10 11);
+            rows!(back: 11 10 9 8 7 6 5 4 3 2 1 0);
+        } else {
+            (1..n).for_each(|i| forward(r, i));
+            (0..n).rev().for_each(|i| back(r, i));
         }
     }
 }

@@ -16,6 +16,7 @@
 
 use spacearm_core::dynamics::tip_map;
 
+use super::linalg::{Fixed, Size};
 use super::reduction::{BLOCK, Real, Reduction, dot};
 
 /// What the tail reads at one state (or one per lane) beyond the reduction.
@@ -91,8 +92,27 @@ pub fn solve_square<T: Real>(reduction: &Reduction<T>, r: &[T], scratch: &mut Ta
 /// Hm q'' + cm - Hbm^T (X q'' - Hb^-1 u) - Jm^T Fh_b (H* = Hm - Hbm^T X and
 /// X^T u = Hbm^T Hb^-1 u).
 pub fn torques<T: Real>(reduction: &Reduction<T>, input: &TailInput<'_, T>, scratch: &TailScratch<T>, tau: &mut [T]) {
-    let nv = input.c.len();
-    let qdd = scratch.qdd.as_slice();
+    // The joint count known at compile time for one and two 6-joint arms
+    // (the dot products then have constant lengths and unroll).
+    match tau.len() {
+        6 => torques_sized(Fixed::<6>, reduction, input, scratch, tau),
+        12 => torques_sized(Fixed::<12>, reduction, input, scratch, tau),
+        n => torques_sized(n, reduction, input, scratch, tau),
+    }
+}
+
+/// [`torques`] for `n` joints.
+#[inline(always)]
+fn torques_sized<T: Real>(
+    n: impl Size,
+    reduction: &Reduction<T>,
+    input: &TailInput<'_, T>,
+    scratch: &TailScratch<T>,
+    tau: &mut [T],
+) {
+    let n = n.get();
+    let nv = 6 + n;
+    let (qdd, tau) = (&scratch.qdd[..n], &mut tau[..n]);
     let mut y = scratch.hb_inv_u.map(|v| -v);
     for (xb, qb) in reduction.x().iter().zip(qdd.chunks(BLOCK)) {
         for (yc, xc) in y.iter_mut().zip(xb) {
@@ -100,7 +120,7 @@ pub fn torques<T: Real>(reduction: &Reduction<T>, input: &TailInput<'_, T>, scra
         }
     }
     for (i, t) in tau.iter_mut().enumerate() {
-        let col = &input.m[nv * (6 + i)..nv * (7 + i)];
+        let col = &input.m[nv * (6 + i)..][..nv];
         let inertial = dot(&col[6..], qdd);
         let coupling = dot(&col[..6], &y);
         *t = inertial + input.c[6 + i] - coupling - scratch.jt_fh[6 + i];
