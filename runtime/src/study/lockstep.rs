@@ -55,7 +55,7 @@ use super::table::{Columns, Row};
 use crate::control::reduction::Reduction;
 use crate::control::tail::{self, TailInput, TailScratch};
 use crate::dynamics::momentum::base_rows;
-use crate::dynamics::{StageOut, tip_map};
+use crate::dynamics::tip_map;
 use crate::model::Model;
 use crate::sim::{Progress, SimError, Simulation};
 
@@ -691,8 +691,8 @@ impl<const N: usize> Worker<'_, '_, N>
 where
     LaneCount<N>: SupportedLaneCount,
 {
-    /// Writes each lane of the lane stage into its run's snapshot, one pass
-    /// over the outputs for all lanes: what the run reads at its stage (M
+    /// Writes each lane of the lane stage into its run's snapshot, one lane
+    /// after the other: what the run reads at its stage (M
     /// and the Jacobians only where [`Simulation::reads_matrices`]; not the
     /// factors, which only the lane solve reads, but whether M is positive
     /// definite; the tips' twists J eta, evaluated on lanes).
@@ -703,35 +703,27 @@ where
             let qd = &self.eta[6 + joints.start..6 + joints.end];
             twist.copy_from_slice(&tip_map::twist(&jac.base, &jac.joints, &self.eta[..6], qd));
         }
-        let mut reads = [false; N];
         for (i, lane) in self.lanes.iter_mut().enumerate() {
-            if let Some(lane) = lane {
-                let sim = lane.run.simulation_mut();
-                reads[i] = sim.reads_matrices();
-                for (one, twist) in self.lane_twists.iter_mut().zip(self.twists.chunks_exact(6)) {
-                    read_lane(twist, i, one);
-                }
-                sim.set_lane_stage(definite[i], &self.lane_twists);
+            let Some(lane) = lane else { continue };
+            let sim = lane.run.simulation_mut();
+            let reads = sim.reads_matrices();
+            for (one, twist) in self.lane_twists.iter_mut().zip(self.twists.chunks_exact(6)) {
+                read_lane(twist, i, one);
             }
-        }
-        let mut runs = self.lanes.iter_mut();
-        let mut outs: [Option<StageOut<'_>>; N] = std::array::from_fn(|_| {
-            runs.next()
-                .and_then(Option::as_mut)
-                .map(|l| l.run.simulation_mut().stage_out())
-        });
-        copy_lanes(&lanes.m, masked(field(&mut outs, |o| o.m.as_mut_slice()), reads));
-        copy_lanes(&lanes.c, field(&mut outs, |o| o.c.as_mut_slice()));
-        for (a, l) in lanes.jacobians.iter().enumerate() {
-            let base = masked(field(&mut outs, |o| o.jacobians[a].base.as_mut_slice()), reads);
-            copy_lanes(&l.base, base);
-            let joints = masked(field(&mut outs, |o| o.jacobians[a].joints.as_mut_slice()), reads);
-            copy_lanes(&l.joints, joints);
-        }
-        for (a, l) in lanes.tip_poses.iter().enumerate() {
-            let rotation = field(&mut outs, |o| o.tip_poses[a].rotation.as_flattened_mut());
-            copy_lanes(l.rotation.as_flattened(), rotation);
-            copy_lanes(&l.origin, field(&mut outs, |o| &mut o.tip_poses[a].origin[..]));
+            sim.set_lane_stage(definite[i], &self.lane_twists);
+            let out = sim.stage_out();
+            if reads {
+                read_lane(&lanes.m, i, out.m.as_mut_slice());
+                for (dst, l) in out.jacobians.iter_mut().zip(&lanes.jacobians) {
+                    read_lane(&l.base, i, dst.base.as_mut_slice());
+                    read_lane(&l.joints, i, dst.joints.as_mut_slice());
+                }
+            }
+            read_lane(&lanes.c, i, out.c.as_mut_slice());
+            for (dst, l) in out.tip_poses.iter_mut().zip(&lanes.tip_poses) {
+                read_lane(l.rotation.as_flattened(), i, dst.rotation.as_flattened_mut());
+                read_lane(&l.origin, i, &mut dst.origin);
+            }
         }
     }
 }
@@ -811,36 +803,6 @@ fn guarded<T>(f: impl FnOnce() -> Result<T, SimError>) -> Result<T, Stop> {
     match catch_unwind(AssertUnwindSafe(f)) {
         Ok(r) => r.map_err(Stop::Error),
         Err(payload) => Err(Stop::Panic(panic_failure(&*payload))),
-    }
-}
-
-/// One buffer of every lane's stage output (none for a lane without a run).
-fn field<'o, const N: usize>(
-    outs: &'o mut [Option<StageOut<'_>>; N],
-    buffer: impl Fn(&'o mut StageOut<'_>) -> &'o mut [f64],
-) -> [Option<&'o mut [f64]>; N] {
-    outs.each_mut().map(|o| o.as_mut().map(&buffer))
-}
-
-/// The destinations of the lanes whose run reads them (`keep`).
-fn masked<const N: usize>(mut dst: [Option<&mut [f64]>; N], keep: [bool; N]) -> [Option<&mut [f64]>; N] {
-    for (d, keep) in dst.iter_mut().zip(keep) {
-        if !keep {
-            *d = None;
-        }
-    }
-    dst
-}
-
-/// `dst[i][k]` = lane `i` of `src[k]` for every lane with a destination.
-fn copy_lanes<const N: usize>(src: &[Lanes<N>], dst: [Option<&mut [f64]>; N])
-where
-    LaneCount<N>: SupportedLaneCount,
-{
-    for (i, dst) in dst.into_iter().enumerate() {
-        if let Some(dst) = dst {
-            read_lane(src, i, dst);
-        }
     }
 }
 
