@@ -9,9 +9,10 @@
 //! x_h = r0 + R0 p_b,   R_h = R0 R_b,   x_h' = R0 v_h,   w_h(inertial) = R0 w_h.
 //! ```
 
-use nalgebra::{DMatrix, DVector, Matrix3, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{ArrayStorage, DMatrix, DVector, Matrix3, UnitQuaternion, Vector3, Vector6};
 
 use crate::dynamics::kinematics::Pose;
+use crate::dynamics::tip_map::{self, InertialTip};
 use crate::dynamics::{Dynamics, StageOut, TipJacobian, TreeFactorization};
 use crate::model::Model;
 
@@ -28,6 +29,16 @@ pub struct TipMotion {
     pub angular_velocity: Vector3<f64>,
     /// [v_h; w_h] = J eta, base-frame components.
     pub twist_base: Vector6<f64>,
+}
+
+impl TipMotion {
+    /// Sets the pose and motion in inertial space ([`tip_map::inertial`]).
+    pub fn set_inertial(&mut self, tip: &InertialTip<f64>) {
+        self.position = tip.position.into();
+        self.rotation = Matrix3::from_data(ArrayStorage(tip.rotation));
+        self.velocity = tip.velocity.into();
+        self.angular_velocity = tip.angular_velocity.into();
+    }
 }
 
 /// The robot evaluated at one state.
@@ -138,30 +149,17 @@ impl Snapshot {
     }
 
     /// The last part of [`Snapshot::update`], once the stage is in: whether
-    /// M was positive definite, and the tips' motion.
+    /// M was positive definite, and the tips' motion (J eta, then
+    /// [`tip_map::inertial`], as a caller in lockstep computes them on
+    /// lanes).
     pub fn finish_update(&mut self, model: &Model, positive_definite: bool) {
-        for (a, arm) in model.arms.iter().enumerate() {
-            self.tips[a].twist_base = self.jacobians[a].twist(self.eta.as_slice(), arm.joints.clone());
-        }
-        self.finish_update_from_twists(positive_definite);
-    }
-
-    /// [`Snapshot::finish_update`] with each tip's J eta already in its
-    /// `twist_base` (a caller that computed them itself, e.g. on lanes;
-    /// the Jacobians are not read).
-    pub fn finish_update_from_twists(&mut self, positive_definite: bool) {
         self.positive_definite = positive_definite;
-        for (tip, pose) in self.tips.iter_mut().zip(&self.tip_poses) {
-            let twist = tip.twist_base;
-            let p = Vector3::from(pose.origin);
-            let rb = Matrix3::from_fn(|i, j| pose.rotation[i][j]);
-            *tip = TipMotion {
-                position: self.r0 + self.rotation * p,
-                rotation: self.rotation * rb,
-                velocity: self.rotation * twist.fixed_rows::<3>(0),
-                angular_velocity: self.rotation * twist.fixed_rows::<3>(3),
-                twist_base: twist,
-            };
+        let (r0, rotation) = (self.r0.into(), self.rotation.data.0);
+        for (a, arm) in model.arms.iter().enumerate() {
+            let twist = self.jacobians[a].twist(self.eta.as_slice(), arm.joints.clone());
+            let tip = &mut self.tips[a];
+            tip.twist_base = twist;
+            tip.set_inertial(&tip_map::inertial(&r0, &rotation, &self.tip_poses[a], &twist.into()));
         }
     }
 

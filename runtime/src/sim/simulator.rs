@@ -37,7 +37,7 @@ use crate::control::{ControlError, ControlInput, JointController, PendingTail, T
 use crate::dynamics::momentum::{Momentum, base_momentum, inertial_momentum};
 use crate::dynamics::{Dynamics, StageOut, base_pose_rate};
 use crate::model::Model;
-use crate::snapshot::Snapshot;
+use crate::snapshot::{Snapshot, TipMotion};
 
 /// When the joint controller is evaluated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -257,9 +257,10 @@ impl Plant {
 
 impl Plant {
     /// The part of f(t, y) before the dynamics stage: the finiteness check
-    /// and the base pose and eta of the snapshot.
-    fn begin_rate(&mut self, t: f64, y: &[f64]) -> Result<(), SimError> {
-        if !linalg::all_finite(y) {
+    /// (unless y is `checked` already) and the base pose and eta of the
+    /// snapshot.
+    fn begin_rate(&mut self, t: f64, y: &[f64], checked: bool) -> Result<(), SimError> {
+        if !checked && !linalg::all_finite(y) {
             return Err(SimError::NonFinite { t });
         }
         let state = StateView::new(self.layout, y);
@@ -569,7 +570,10 @@ impl Simulation {
             self.plant.sampling = false;
             self.rk4.prepare(i, h, &self.y);
         }
-        self.plant.begin_rate(self.stage_time(), self.rk4.point(i, &self.y))
+        // A step's first stage is at y, which the last step's end checked.
+        let checked = i == 0 && self.k > 0;
+        self.plant
+            .begin_rate(self.stage_time(), self.rk4.point(i, &self.y), checked)
     }
 
     /// The time of the next stage.
@@ -598,8 +602,8 @@ impl Simulation {
     /// before [`end_stage`](Self::end_stage) (or its parts). Of the factors
     /// only the entries of the tree's sparsity are read. A caller in
     /// lockstep that declares the stage with [`set_lane_stage`](Self::set_lane_stage)
-    /// leaves the factors out, and M and the Jacobians too where
-    /// [`reads_matrices`](Self::reads_matrices) is false.
+    /// leaves the factors out, and M, the Jacobians and the base-frame tip
+    /// poses too where [`reads_matrices`](Self::reads_matrices) is false.
     pub fn stage_out(&mut self) -> StageOut<'_> {
         self.external_stage = true;
         self.plant.snapshot.stage_out()
@@ -622,7 +626,7 @@ impl Simulation {
         if std::mem::take(&mut self.external_stage) {
             let snapshot = &mut self.plant.snapshot;
             match lane_stage {
-                Some(definite) => snapshot.finish_update_from_twists(definite),
+                Some(definite) => snapshot.positive_definite = definite,
                 None => {
                     let definite = snapshot.factors.is_positive_definite();
                     snapshot.finish_update(self.plant.dynamics.model(), definite);
@@ -644,15 +648,15 @@ impl Simulation {
 
     /// Declares the stage written through [`stage_out`](Self::stage_out) a
     /// stage in lockstep: M was positive definite or not (its factors are
-    /// left out), `twists` holds each tip's J eta (the Jacobians are not
-    /// read for it), and the caller adds J^T w of the tip loads
+    /// left out), the caller writes each tip's motion into the returned
+    /// tips (J eta and [`tip_map::inertial`](crate::dynamics::tip_map::inertial)
+    /// at the snapshot's base pose, as [`Snapshot::finish_update`]
+    /// computes them), and it adds J^T w of the tip loads
     /// ([`stage_tip_wrenches`](Self::stage_tip_wrenches)) to the
     /// generalised force and solves.
-    pub fn set_lane_stage(&mut self, definite: bool, twists: &[[f64; 6]]) {
-        for (tip, twist) in self.plant.snapshot.tips.iter_mut().zip(twists) {
-            tip.twist_base = (*twist).into();
-        }
+    pub fn set_lane_stage(&mut self, definite: bool) -> &mut [TipMotion] {
         self.lane_stage = Some(definite);
+        &mut self.plant.snapshot.tips
     }
 
     /// Where a caller in lockstep writes each tip's Jdot eta at the stage
@@ -704,9 +708,10 @@ impl Simulation {
         }
     }
 
-    /// Whether the stage being evaluated reads M and the Jacobians
-    /// themselves (beyond M's factors, J eta and J^T w): a controller
-    /// evaluation or a recorded stage.
+    /// Whether the stage being evaluated reads M, the Jacobians and the
+    /// base-frame tip poses themselves (beyond M's factors, J eta, J^T w
+    /// and the tips in inertial space): a controller evaluation or a
+    /// recorded stage.
     pub fn reads_matrices(&self) -> bool {
         let plant = &self.plant;
         let control = plant.control_now && plant.controller.as_ref().is_some_and(|c| c.reads_matrices());
@@ -714,10 +719,10 @@ impl Simulation {
         control || record
     }
 
-    /// Declares whether the sinks read M and the Jacobians of a sample's
-    /// snapshot (they do by default). When they do not (a study's metrics
-    /// and retained signals), a caller in lockstep leaves M and the
-    /// Jacobians out of a recorded stage, and the sample's momentum comes
+    /// Declares whether the sinks read M, the Jacobians and the base-frame
+    /// tip poses of a sample's snapshot (they do by default). When they do
+    /// not (a study's metrics and retained signals), a caller in lockstep
+    /// leaves them out of a recorded stage, and the sample's momentum comes
     /// from [`supply_base_momentum`](Self::supply_base_momentum).
     pub fn set_sample_matrices(&mut self, read: bool) {
         self.sample_matrices = read;

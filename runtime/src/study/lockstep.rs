@@ -55,7 +55,7 @@ use super::table::{Columns, Row};
 use crate::control::reduction::Reduction;
 use crate::control::tail::{self, TailInput, TailScratch};
 use crate::dynamics::momentum::base_rows;
-use crate::dynamics::tip_map;
+use crate::dynamics::tip_map::{self, InertialTip};
 use crate::model::Model;
 use crate::sim::{Progress, SimError, Simulation};
 
@@ -348,9 +348,12 @@ where
     wrenches: Vec<Lanes<N>>,
     /// The joints of each arm.
     joints: Vec<std::ops::Range<usize>>,
-    /// Each arm's tip twist J eta (6 per arm), and those of one lane.
+    /// Each arm's tip twist J eta (6 per arm).
     twists: Vec<Lanes<N>>,
-    lane_twists: Vec<[f64; 6]>,
+    /// The gathered base pose of the snapshots: r0, then R0 column-major.
+    base_pose: [Lanes<N>; 12],
+    /// Each tip in inertial space.
+    tips: Vec<InertialTip<Lanes<N>>>,
     /// The controllers' reduction of M and the Jacobians on lanes (at the
     /// first stage that evaluates a controller that has one).
     reduction: Option<Reduction<Lanes<N>>>,
@@ -378,7 +381,8 @@ where
             wrenches: Vec::new(),
             joints: Vec::new(),
             twists: Vec::new(),
-            lane_twists: Vec::new(),
+            base_pose: [Lanes::splat(0.0); 12],
+            tips: Vec::new(),
             reduction: None,
             tip_bias: Vec::new(),
             tail: LaneTail::default(),
@@ -675,13 +679,16 @@ where
             self.wrenches = vec![Lanes::splat(0.0); 6 * model.arms.len()];
             self.joints = model.arms.iter().map(|a| a.joints.clone()).collect();
             self.twists = vec![Lanes::splat(0.0); 6 * model.arms.len()];
-            self.lane_twists = vec![[0.0; 6]; model.arms.len()];
             self.tip_bias = vec![[Lanes::splat(0.0); 6]; model.arms.len()];
         }
         for (i, sim) in sims.iter().enumerate() {
             let (q, eta) = sim.stage_point();
             write_lane(&mut self.q, i, q);
             write_lane(&mut self.eta, i, eta);
+            let s = sim.snapshot();
+            let (r0, rotation) = self.base_pose.split_at_mut(3);
+            write_lane(r0, i, s.r0.as_slice());
+            write_lane(rotation, i, s.rotation.as_slice());
         }
         true
     }
@@ -703,14 +710,26 @@ where
             let qd = &self.eta[6 + joints.start..6 + joints.end];
             twist.copy_from_slice(&tip_map::twist(&jac.base, &jac.joints, &self.eta[..6], qd));
         }
+        let (r0, rotation) = self.base_pose.split_at(3);
+        let r0: &[Lanes<N>; 3] = r0.try_into().expect("r0");
+        let rotation: [[Lanes<N>; 3]; 3] = std::array::from_fn(|c| std::array::from_fn(|i| rotation[3 * c + i]));
+        self.tips.clear();
+        for (pose, twist) in lanes.tip_poses.iter().zip(self.twists.chunks_exact(6)) {
+            let twist = twist.try_into().expect("6 per arm");
+            self.tips.push(tip_map::inertial(r0, &rotation, pose, twist));
+        }
         for (i, lane) in self.lanes.iter_mut().enumerate() {
             let Some(lane) = lane else { continue };
             let sim = lane.run.simulation_mut();
             let reads = sim.reads_matrices();
-            for (one, twist) in self.lane_twists.iter_mut().zip(self.twists.chunks_exact(6)) {
-                read_lane(twist, i, one);
+            let tips = sim.set_lane_stage(definite[i]);
+            for ((dst, tip), twist) in tips.iter_mut().zip(&self.tips).zip(self.twists.chunks_exact(6)) {
+                read_lane(&tip.position, i, dst.position.as_mut_slice());
+                read_lane(tip.rotation.as_flattened(), i, dst.rotation.as_mut_slice());
+                read_lane(&tip.velocity, i, dst.velocity.as_mut_slice());
+                read_lane(&tip.angular_velocity, i, dst.angular_velocity.as_mut_slice());
+                read_lane(twist, i, dst.twist_base.as_mut_slice());
             }
-            sim.set_lane_stage(definite[i], &self.lane_twists);
             let out = sim.stage_out();
             if reads {
                 read_lane(&lanes.m, i, out.m.as_mut_slice());
@@ -718,12 +737,12 @@ where
                     read_lane(&l.base, i, dst.base.as_mut_slice());
                     read_lane(&l.joints, i, dst.joints.as_mut_slice());
                 }
+                for (dst, l) in out.tip_poses.iter_mut().zip(&lanes.tip_poses) {
+                    read_lane(l.rotation.as_flattened(), i, dst.rotation.as_flattened_mut());
+                    read_lane(&l.origin, i, &mut dst.origin);
+                }
             }
             read_lane(&lanes.c, i, out.c.as_mut_slice());
-            for (dst, l) in out.tip_poses.iter_mut().zip(&lanes.tip_poses) {
-                read_lane(l.rotation.as_flattened(), i, dst.rotation.as_flattened_mut());
-                read_lane(&l.origin, i, &mut dst.origin);
-            }
         }
     }
 }

@@ -1,5 +1,6 @@
-//! J eta and J^T w of one tip, written once over any arithmetic: `f64` for
-//! a run alone ([`TipJacobian::twist`](super::TipJacobian::twist),
+//! J eta and J^T w of one tip, and the tip in inertial space
+//! ([`inertial`]), written once over any arithmetic: `f64` for a run alone
+//! ([`TipJacobian::twist`](super::TipJacobian::twist),
 //! [`TipJacobian::add_transpose_mul`](super::TipJacobian::add_transpose_mul))
 //! and [`Lanes<N>`](crate::lanes::Lanes) for runs in lockstep. Both run the
 //! same operations in the same order (no fused multiply-add), so every lane
@@ -7,6 +8,9 @@
 //! (6 x n_arm), both column-major.
 
 use std::ops::{Add, Mul};
+
+use super::kinematics::Pose;
+use crate::spatial::{Mat3, Vec3};
 
 /// What the maps need of a number: `f64` and `Lanes<N>`.
 pub trait Arithmetic: Copy + Add<Output = Self> + Mul<Output = Self> {}
@@ -59,6 +63,42 @@ fn column_dot<T: Arithmetic>(col: &[T], w: &[T; 6]) -> T {
     s
 }
 
+/// A tip in inertial space: position, rotation (tip frame -> inertial,
+/// column-major: `rotation[j][i]` = R_ij, as nalgebra stores it), velocity
+/// of the origin and angular velocity, inertial components.
+#[derive(Debug, Clone, Copy)]
+pub struct InertialTip<T> {
+    /// x_h, m.
+    pub position: Vec3<T>,
+    /// R_h.
+    pub rotation: Mat3<T>,
+    /// x_h', m/s.
+    pub velocity: Vec3<T>,
+    /// w_h, rad/s.
+    pub angular_velocity: Vec3<T>,
+}
+
+/// The tip of base-frame pose `pose` and twist [v_h; w_h] = `twist` on a
+/// base at `r0` with attitude `r0_rotation` (R0, column-major):
+/// x_h = r0 + R0 p_b, R_h = R0 R_b, x_h' = R0 v_h, w_h = R0 w_h, each
+/// product's sum taken over its inner index in order (as nalgebra's 3 x 3
+/// products take it).
+#[inline]
+pub fn inertial<T: Arithmetic>(r0: &Vec3<T>, r0_rotation: &Mat3<T>, pose: &Pose<T>, twist: &[T; 6]) -> InertialTip<T> {
+    let r = r0_rotation;
+    let mv = |x: [T; 3]| -> Vec3<T> { std::array::from_fn(|i| r[0][i] * x[0] + r[1][i] * x[1] + r[2][i] * x[2]) };
+    let p = mv(pose.origin);
+    let rb = &pose.rotation;
+    InertialTip {
+        position: std::array::from_fn(|i| r0[i] + p[i]),
+        rotation: std::array::from_fn(|j| {
+            std::array::from_fn(|i| r[0][i] * rb[0][j] + r[1][i] * rb[1][j] + r[2][i] * rb[2][j])
+        }),
+        velocity: mv([twist[0], twist[1], twist[2]]),
+        angular_velocity: mv([twist[3], twist[4], twist[5]]),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use nalgebra::{DMatrix, Matrix6};
@@ -93,6 +133,48 @@ mod tests {
             (0..10).all(|k| (force[k] - 0.5 - want[k]).abs() < 1e-14),
             "{force:?} vs {want}"
         );
+    }
+
+    /// The same bits as nalgebra's products (the snapshot's tips were
+    /// computed by them), on values of every magnitude and sign.
+    #[test]
+    fn the_inertial_tip_equals_nalgebras_products_bit_for_bit() {
+        use nalgebra::{Matrix3, Vector3};
+        let mut x = 0.3f64;
+        let mut next = || {
+            x = (x * 3.7 + 0.11).fract();
+            (x - 0.5) * 10f64.powi((x * 13.0) as i32 - 6)
+        };
+        for _ in 0..2000 {
+            let r0: [f64; 3] = std::array::from_fn(|_| next());
+            let rot: [[f64; 3]; 3] = std::array::from_fn(|_| std::array::from_fn(|_| next()));
+            let pose = Pose {
+                rotation: std::array::from_fn(|_| std::array::from_fn(|_| next())),
+                origin: std::array::from_fn(|_| next()),
+            };
+            let twist: [f64; 6] = std::array::from_fn(|_| next());
+            let r = Matrix3::from_fn(|i, j| rot[i][j]);
+            let tip = inertial(&r0, &r.data.0, &pose, &twist);
+            let rb = Matrix3::from_fn(|i, j| pose.rotation[i][j]);
+            let bits = |v: Vector3<f64>| [v.x, v.y, v.z].map(f64::to_bits);
+            assert_eq!(
+                tip.position.map(f64::to_bits),
+                bits(Vector3::from(r0) + r * Vector3::from(pose.origin))
+            );
+            let want = r * rb;
+            assert_eq!(
+                tip.rotation.map(|c| c.map(f64::to_bits)),
+                want.data.0.map(|c| c.map(f64::to_bits))
+            );
+            assert_eq!(
+                tip.velocity.map(f64::to_bits),
+                bits(r * Vector3::new(twist[0], twist[1], twist[2]))
+            );
+            assert_eq!(
+                tip.angular_velocity.map(f64::to_bits),
+                bits(r * Vector3::new(twist[3], twist[4], twist[5]))
+            );
+        }
     }
 
     #[test]
