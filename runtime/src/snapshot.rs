@@ -165,9 +165,7 @@ impl Snapshot {
 
     /// An inertial-frame wrench [f; n] in base-frame components (R0^T f, R0^T n).
     pub fn to_base(&self, w: &[f64; 6]) -> Vector6<f64> {
-        let rt = self.rotation.transpose();
-        let (f, n) = (rt * Vector3::new(w[0], w[1], w[2]), rt * Vector3::new(w[3], w[4], w[5]));
-        Vector6::new(f.x, f.y, f.z, n.x, n.y, n.z)
+        tip_map::to_base(&self.rotation.data.0, w).into()
     }
 
     /// Evaluates Jdot eta of every tip (needed by the impedance controller).

@@ -652,7 +652,7 @@ impl Simulation {
     /// tips (J eta and [`tip_map::inertial`](crate::dynamics::tip_map::inertial)
     /// at the snapshot's base pose, as [`Snapshot::finish_update`]
     /// computes them), and it adds J^T w of the tip loads
-    /// ([`stage_tip_wrenches`](Self::stage_tip_wrenches)) to the
+    /// ([`stage_tip_loads`](Self::stage_tip_loads)) to the
     /// generalised force and solves.
     pub fn set_lane_stage(&mut self, definite: bool) -> &mut [TipMotion] {
         self.lane_stage = Some(definite);
@@ -671,12 +671,12 @@ impl Simulation {
     }
 
     /// Each tip's load w = [f; n] of the stage after
-    /// [`end_stage_force`](Self::end_stage_force), base-frame components:
-    /// the generalised force J^T w that a stage in lockstep
+    /// [`end_stage_force`](Self::end_stage_force), inertial components:
+    /// the generalised force J^T w_b of its base-frame components w_b
+    /// ([`Snapshot::to_base`]) that a stage in lockstep
     /// ([`set_lane_stage`](Self::set_lane_stage)) adds itself.
-    pub fn stage_tip_wrenches(&self) -> impl Iterator<Item = [f64; 6]> + '_ {
-        let s = &self.plant.snapshot;
-        self.plant.loads.tips.iter().map(|w| s.to_base(w).into())
+    pub fn stage_tip_loads(&self) -> &[[f64; 6]] {
+        &self.plant.loads.tips
     }
 
     /// The last part of [`end_stage`](Self::end_stage), eta' in

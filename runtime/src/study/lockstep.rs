@@ -344,7 +344,7 @@ where
     out: Option<LaneStage<N>>,
     /// The gathered generalised forces, solved in place.
     force: Vec<Lanes<N>>,
-    /// The gathered tip loads (base-frame components), 6 per arm.
+    /// The gathered tip loads (inertial components), 6 per arm.
     wrenches: Vec<Lanes<N>>,
     /// The joints of each arm.
     joints: Vec<std::ops::Range<usize>>,
@@ -635,13 +635,14 @@ where
         for (i, lane) in self.lanes.iter_mut().enumerate() {
             if let Some(lane) = lane {
                 let sim = lane.run.simulation_mut();
-                for (lanes, w) in self.wrenches.chunks_exact_mut(6).zip(sim.stage_tip_wrenches()) {
-                    write_lane(lanes, i, &w);
+                for (lanes, w) in self.wrenches.chunks_exact_mut(6).zip(sim.stage_tip_loads()) {
+                    write_lane(lanes, i, w);
                 }
                 write_lane(&mut self.force, i, sim.stage_force());
             }
         }
         let out = self.out.as_ref().expect("gathered");
+        let rotation = self.base_rotation();
         let (base, rest) = self.force.split_at_mut(6);
         for ((jac, w), joints) in out
             .jacobians
@@ -649,8 +650,8 @@ where
             .zip(self.wrenches.chunks_exact(6))
             .zip(&self.joints)
         {
-            let w = w.try_into().expect("6 per arm");
-            tip_map::add_transpose_mul(&jac.base, &jac.joints, w, base, &mut rest[joints.clone()]);
+            let w = tip_map::to_base(&rotation, w.try_into().expect("6 per arm"));
+            tip_map::add_transpose_mul(&jac.base, &jac.joints, &w, base, &mut rest[joints.clone()]);
         }
         (self.kernels.solve)(&out.factors, &mut self.force);
         for (i, lane) in self.lanes.iter_mut().enumerate() {
@@ -660,8 +661,14 @@ where
         }
     }
 
-    /// Gathers q and eta of the lanes with a run (a lane without one takes
-    /// a copy of the first that has one); `false` if no lane has a run.
+    /// The gathered base attitudes R0 (column-major).
+    fn base_rotation(&self) -> [[Lanes<N>; 3]; 3] {
+        std::array::from_fn(|c| std::array::from_fn(|i| self.base_pose[3 + 3 * c + i]))
+    }
+
+    /// Gathers q, eta and the base pose of the lanes with a run (a lane
+    /// without one takes a copy of the first that has one); `false` if no
+    /// lane has a run.
     fn gather(&mut self) -> bool {
         let Some(first) = self.lanes.iter().position(Option::is_some) else {
             return false;
@@ -710,9 +717,7 @@ where
             let qd = &self.eta[6 + joints.start..6 + joints.end];
             twist.copy_from_slice(&tip_map::twist(&jac.base, &jac.joints, &self.eta[..6], qd));
         }
-        let (r0, rotation) = self.base_pose.split_at(3);
-        let r0: &[Lanes<N>; 3] = r0.try_into().expect("r0");
-        let rotation: [[Lanes<N>; 3]; 3] = std::array::from_fn(|c| std::array::from_fn(|i| rotation[3 * c + i]));
+        let (r0, rotation) = (self.base_pose[..3].try_into().expect("r0"), self.base_rotation());
         self.tips.clear();
         for (pose, twist) in lanes.tip_poses.iter().zip(self.twists.chunks_exact(6)) {
             let twist = twist.try_into().expect("6 per arm");

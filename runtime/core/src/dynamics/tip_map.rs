@@ -99,6 +99,18 @@ pub fn inertial<T: Arithmetic>(r0: &Vec3<T>, r0_rotation: &Mat3<T>, pose: &Pose<
     }
 }
 
+/// An inertial-frame wrench [f; n] in base-frame components
+/// [R0^T f; R0^T n], R0 = `r0_rotation` (column-major), each sum over the
+/// inner index in order (as nalgebra's `R0.transpose() * f`).
+#[inline]
+pub fn to_base<T: Arithmetic>(r0_rotation: &Mat3<T>, w: &[T; 6]) -> [T; 6] {
+    let r = r0_rotation;
+    std::array::from_fn(|k| {
+        let (i, o) = (k % 3, k - k % 3);
+        r[i][0] * w[o] + r[i][1] * w[o + 1] + r[i][2] * w[o + 2]
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use nalgebra::{DMatrix, Matrix6};
@@ -174,6 +186,24 @@ mod tests {
                 tip.angular_velocity.map(f64::to_bits),
                 bits(r * Vector3::new(twist[3], twist[4], twist[5]))
             );
+        }
+    }
+
+    #[test]
+    fn to_base_equals_nalgebras_transposed_product_bit_for_bit() {
+        use nalgebra::{Matrix3, Vector3};
+        let mut x = 0.7f64;
+        let mut next = || {
+            x = (x * 3.3 + 0.17).fract();
+            (x - 0.5) * 10f64.powi((x * 11.0) as i32 - 5)
+        };
+        for _ in 0..2000 {
+            let r = Matrix3::from_fn(|_, _| next());
+            let w: [f64; 6] = std::array::from_fn(|_| next());
+            let rt = r.transpose();
+            let (f, n) = (rt * Vector3::new(w[0], w[1], w[2]), rt * Vector3::new(w[3], w[4], w[5]));
+            let want = [f.x, f.y, f.z, n.x, n.y, n.z];
+            assert_eq!(to_base(&r.data.0, &w).map(f64::to_bits), want.map(f64::to_bits));
         }
     }
 
