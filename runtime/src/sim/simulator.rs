@@ -154,26 +154,23 @@ struct Plant {
 }
 
 impl Plant {
-    /// The generalised force [Fb + F_env; tau + tau_env] + J^T Fh_b - C into
-    /// `force` (eta' = M^-1 force is [`Self::solve`]'s); without J^T Fh_b
-    /// unless `tip_loads` (a caller in lockstep adds it on lanes).
-    fn generalized_force(&mut self, t: f64, tip_loads: bool) -> Result<(), SimError> {
+    /// The generalised force [Fb + F_env; tau + tau_env] - C + J^T Fh_b into
+    /// `force` (eta' = M^-1 force is [`Self::solve`]'s), unless `in_lockstep`:
+    /// then [Fb + F_env; tau + tau_env] only (a caller in lockstep subtracts
+    /// C and adds J^T Fh_b on lanes, in the same order).
+    fn generalized_force(&mut self, t: f64, in_lockstep: bool) -> Result<(), SimError> {
         let s = &self.snapshot;
         let (base, joints) = self.force.split_at_mut(6);
-        let (c_base, c_joints) = s.c.as_slice().split_at(6);
-        for (f, ((a, l), c)) in base
-            .iter_mut()
-            .zip(self.base_actuator.iter().zip(&self.loads.base).zip(c_base))
-        {
-            *f = a + l - c;
+        for (f, (a, l)) in base.iter_mut().zip(self.base_actuator.iter().zip(&self.loads.base)) {
+            *f = a + l;
         }
-        for (f, ((t, l), c)) in joints
-            .iter_mut()
-            .zip(self.tau.iter().zip(&self.loads.joints).zip(c_joints))
-        {
-            *f = t + l - c;
+        for (f, (t, l)) in joints.iter_mut().zip(self.tau.iter().zip(&self.loads.joints)) {
+            *f = t + l;
         }
-        if tip_loads {
+        if !in_lockstep {
+            for (f, c) in self.force.iter_mut().zip(s.c.as_slice()) {
+                *f -= c;
+            }
             for (a, arm) in self.dynamics.model().arms.iter().enumerate() {
                 s.jacobians[a].add_transpose_mul(&s.to_base(&self.loads.tips[a]), arm.joints.clone(), &mut self.force);
             }
@@ -278,8 +275,8 @@ impl Plant {
 
     /// The part of f(t, y) after the dynamics stage up to the solve: loads,
     /// environment (its rates into `dy`), controller and the generalised
-    /// force (J^T Fh_b included if `tip_loads`).
-    fn end_rate(&mut self, t: f64, y: &[f64], dy: &mut [f64], tip_loads: bool) -> Result<(), SimError> {
+    /// force (C and J^T Fh_b left to the caller `in_lockstep`).
+    fn end_rate(&mut self, t: f64, y: &[f64], dy: &mut [f64], in_lockstep: bool) -> Result<(), SimError> {
         let layout = self.layout;
         let state = StateView::new(layout, y);
         self.loads.clear();
@@ -297,7 +294,7 @@ impl Plant {
                 return Ok(());
             }
         }
-        self.generalized_force(t, tip_loads)
+        self.generalized_force(t, in_lockstep)
     }
 
     /// The robot's rates into `dy`, once `force` holds eta'.
@@ -602,8 +599,9 @@ impl Simulation {
     /// before [`end_stage`](Self::end_stage) (or its parts). Of the factors
     /// only the entries of the tree's sparsity are read. A caller in
     /// lockstep that declares the stage with [`set_lane_stage`](Self::set_lane_stage)
-    /// leaves the factors out, and M, the Jacobians and the base-frame tip
-    /// poses too where [`reads_matrices`](Self::reads_matrices) is false.
+    /// leaves the factors out, and M, the Jacobians, C and the base-frame
+    /// tip poses too where [`reads_matrices`](Self::reads_matrices) is
+    /// false (C not at a controller evaluation either).
     pub fn stage_out(&mut self) -> StageOut<'_> {
         self.external_stage = true;
         self.plant.snapshot.stage_out()
@@ -635,13 +633,15 @@ impl Simulation {
         }
         let (t, i) = (self.stage_time(), self.stage);
         let (point, rate) = self.rk4.stage(i, &self.y);
-        self.plant.end_rate(t, point, rate, lane_stage.is_none())
+        self.plant.end_rate(t, point, rate, lane_stage.is_some())
     }
 
     /// The generalised force f of the stage after
     /// [`end_stage_force`](Self::end_stage_force), which a caller that
     /// solves itself replaces by eta' = M^-1 f before
-    /// [`finish_stage`](Self::finish_stage).
+    /// [`finish_stage`](Self::finish_stage); at a stage in lockstep
+    /// ([`set_lane_stage`](Self::set_lane_stage)) without C and J^T w,
+    /// which the caller subtracts and adds.
     pub fn stage_force(&mut self) -> &mut [f64] {
         &mut self.plant.force
     }
@@ -651,9 +651,11 @@ impl Simulation {
     /// left out), the caller writes each tip's motion into the returned
     /// tips (J eta and [`tip_map::inertial`](crate::dynamics::tip_map::inertial)
     /// at the snapshot's base pose, as [`Snapshot::finish_update`]
-    /// computes them), and it adds J^T w of the tip loads
-    /// ([`stage_tip_loads`](Self::stage_tip_loads)) to the
-    /// generalised force and solves.
+    /// computes them), and it subtracts C from the generalised force
+    /// ([`stage_force`](Self::stage_force)), adds J^T w of the tip loads
+    /// ([`stage_tip_loads`](Self::stage_tip_loads)) and solves. C is
+    /// written into the snapshot only at a stage that reads matrices or
+    /// evaluates a controller.
     pub fn set_lane_stage(&mut self, definite: bool) -> &mut [TipMotion] {
         self.lane_stage = Some(definite);
         &mut self.plant.snapshot.tips
@@ -708,10 +710,10 @@ impl Simulation {
         }
     }
 
-    /// Whether the stage being evaluated reads M, the Jacobians and the
-    /// base-frame tip poses themselves (beyond M's factors, J eta, J^T w
-    /// and the tips in inertial space): a controller evaluation or a
-    /// recorded stage.
+    /// Whether the stage being evaluated reads M, the Jacobians, C and the
+    /// base-frame tip poses themselves (beyond M's factors, J eta, J^T w,
+    /// the generalised force and the tips in inertial space): a controller
+    /// evaluation or a recorded stage.
     pub fn reads_matrices(&self) -> bool {
         let plant = &self.plant;
         let control = plant.control_now && plant.controller.as_ref().is_some_and(|c| c.reads_matrices());
@@ -719,8 +721,8 @@ impl Simulation {
         control || record
     }
 
-    /// Declares whether the sinks read M, the Jacobians and the base-frame
-    /// tip poses of a sample's snapshot (they do by default). When they do
+    /// Declares whether the sinks read M, the Jacobians, C and the
+    /// base-frame tip poses of a sample's snapshot (they do by default). When they do
     /// not (a study's metrics and retained signals), a caller in lockstep
     /// leaves them out of a recorded stage, and the sample's momentum comes
     /// from [`supply_base_momentum`](Self::supply_base_momentum).
@@ -771,7 +773,7 @@ impl Simulation {
         if !linalg::all_finite(tau) {
             return Err(ControlError::NonFinite { t }.into());
         }
-        plant.generalized_force(t, false)
+        plant.generalized_force(t, true)
     }
 
     /// The joint controller that evaluates at the stage being prepared

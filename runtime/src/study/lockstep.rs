@@ -629,8 +629,9 @@ where
         tail::torques(reduction, &input, &t.scratch, &mut t.tau);
     }
 
-    /// eta' = M^-1 (f + J^T w) of every lane with a run: the tip loads' J^T w
-    /// on lanes, then one lane solve with the lane stage's factors.
+    /// eta' = M^-1 (f - C + J^T w) of every lane with a run: C and the tip
+    /// loads' J^T w on lanes, then one lane solve with the lane stage's
+    /// factors.
     fn solve(&mut self) {
         for (i, lane) in self.lanes.iter_mut().enumerate() {
             if let Some(lane) = lane {
@@ -642,6 +643,9 @@ where
             }
         }
         let out = self.out.as_ref().expect("gathered");
+        for (f, c) in self.force.iter_mut().zip(&out.c) {
+            *f = *f - *c;
+        }
         let rotation = self.base_rotation();
         let (base, rest) = self.force.split_at_mut(6);
         for ((jac, w), joints) in out
@@ -727,6 +731,7 @@ where
             let Some(lane) = lane else { continue };
             let sim = lane.run.simulation_mut();
             let reads = sim.reads_matrices();
+            let control = sim.stage_controller().is_some();
             let tips = sim.set_lane_stage(definite[i]);
             for ((dst, tip), twist) in tips.iter_mut().zip(&self.tips).zip(self.twists.chunks_exact(6)) {
                 read_lane(&tip.position, i, dst.position.as_mut_slice());
@@ -747,7 +752,9 @@ where
                     read_lane(&l.origin, i, &mut dst.origin);
                 }
             }
-            read_lane(&lanes.c, i, out.c.as_mut_slice());
+            if reads || control {
+                read_lane(&lanes.c, i, out.c.as_mut_slice());
+            }
         }
     }
 }
