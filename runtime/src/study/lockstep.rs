@@ -58,6 +58,7 @@ use crate::dynamics::momentum::base_rows;
 use crate::dynamics::tip_map::{self, InertialTip};
 use crate::model::Model;
 use crate::sim::{Progress, SimError, Simulation};
+use crate::snapshot::TipMotion;
 
 /// A robot's lane `stage` function (the generated `LaneFunctions::stage`).
 pub type LaneStageFn<const N: usize> = fn(&[Lanes<N>], &[Lanes<N>], &mut LaneStage<N>);
@@ -710,10 +711,11 @@ where
     LaneCount<N>: SupportedLaneCount,
 {
     /// Writes each lane of the lane stage into its run's snapshot, one lane
-    /// after the other: what the run reads at its stage (M
-    /// and the Jacobians only where [`Simulation::reads_matrices`]; not the
-    /// factors, which only the lane solve reads, but whether M is positive
-    /// definite; the tips' twists J eta, evaluated on lanes).
+    /// after the other: what the run reads at its stage (the tips' motion,
+    /// J eta and the tips in inertial space evaluated on lanes; C where its
+    /// controller evaluates; M, the Jacobians and the base-frame tip poses
+    /// only where [`Simulation::reads_matrices`]; not the factors, which
+    /// only the lane solve reads, but whether M is positive definite).
     fn scatter(&mut self) {
         let lanes = self.out.as_ref().expect("gathered");
         let definite = lanes.positive_definite();
@@ -734,11 +736,7 @@ where
             let control = sim.stage_controller().is_some();
             let tips = sim.set_lane_stage(definite[i]);
             for ((dst, tip), twist) in tips.iter_mut().zip(&self.tips).zip(self.twists.chunks_exact(6)) {
-                read_lane(&tip.position, i, dst.position.as_mut_slice());
-                read_lane(tip.rotation.as_flattened(), i, dst.rotation.as_mut_slice());
-                read_lane(&tip.velocity, i, dst.velocity.as_mut_slice());
-                read_lane(&tip.angular_velocity, i, dst.angular_velocity.as_mut_slice());
-                read_lane(twist, i, dst.twist_base.as_mut_slice());
+                read_tip(tip, twist, i, dst);
             }
             let out = sim.stage_out();
             if reads {
@@ -835,6 +833,18 @@ fn guarded<T>(f: impl FnOnce() -> Result<T, SimError>) -> Result<T, Stop> {
         Ok(r) => r.map_err(Stop::Error),
         Err(payload) => Err(Stop::Panic(panic_failure(&*payload))),
     }
+}
+
+/// Lane `i` of a tip in inertial space and of its twist `twist`.
+fn read_tip<const N: usize>(tip: &InertialTip<Lanes<N>>, twist: &[Lanes<N>], i: usize, dst: &mut TipMotion)
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    read_lane(&tip.position, i, dst.position.as_mut_slice());
+    read_lane(tip.rotation.as_flattened(), i, dst.rotation.as_mut_slice());
+    read_lane(&tip.velocity, i, dst.velocity.as_mut_slice());
+    read_lane(&tip.angular_velocity, i, dst.angular_velocity.as_mut_slice());
+    read_lane(twist, i, dst.twist_base.as_mut_slice());
 }
 
 /// `dst[k]` = lane `i` of `src[k]`.
