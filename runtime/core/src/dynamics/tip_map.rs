@@ -147,16 +147,21 @@ mod tests {
         );
     }
 
+    /// Values of every sign and of magnitudes 1e-6 to 1e6, from `seed` in (0, 1).
+    fn values(seed: f64) -> impl FnMut() -> f64 {
+        let mut x = seed;
+        move || {
+            x = (x * 3.7 + 0.11).fract();
+            (x - 0.5) * 10f64.powi((x * 13.0) as i32 - 6)
+        }
+    }
+
     /// The same bits as nalgebra's products (the snapshot's tips were
     /// computed by them), on values of every magnitude and sign.
     #[test]
     fn the_inertial_tip_equals_nalgebras_products_bit_for_bit() {
         use nalgebra::{Matrix3, Vector3};
-        let mut x = 0.3f64;
-        let mut next = || {
-            x = (x * 3.7 + 0.11).fract();
-            (x - 0.5) * 10f64.powi((x * 13.0) as i32 - 6)
-        };
+        let mut next = values(0.3);
         for _ in 0..2000 {
             let r0: [f64; 3] = std::array::from_fn(|_| next());
             let rot: [[f64; 3]; 3] = std::array::from_fn(|_| std::array::from_fn(|_| next()));
@@ -192,11 +197,7 @@ mod tests {
     #[test]
     fn to_base_equals_nalgebras_transposed_product_bit_for_bit() {
         use nalgebra::{Matrix3, Vector3};
-        let mut x = 0.7f64;
-        let mut next = || {
-            x = (x * 3.3 + 0.17).fract();
-            (x - 0.5) * 10f64.powi((x * 11.0) as i32 - 5)
-        };
+        let mut next = values(0.7);
         for _ in 0..2000 {
             let r = Matrix3::from_fn(|_, _| next());
             let w: [f64; 6] = std::array::from_fn(|_| next());
