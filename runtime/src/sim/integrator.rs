@@ -14,6 +14,10 @@
 //! on SIMD lanes) walks them with [`Rk4::prepare`], [`Rk4::stage`] and
 //! [`Rk4::finish`], the code [`Rk4::complete`] runs.
 
+use std::ops::Range;
+
+use super::rates;
+
 /// A system y' = f(t, y).
 pub trait OdeSystem {
     /// Why an evaluation failed.
@@ -90,12 +94,19 @@ impl Rk4 {
     /// Writes the state of stage `i` >= 1 (y + h/2 k1, y + h/2 k2, y + h k3)
     /// into the stage buffer; stage 0 is y itself.
     pub fn prepare(&mut self, i: usize, h: f64, y: &[f64]) {
-        match i {
-            1 => axpy(&mut self.stage, y, 0.5 * h, &self.k1),
-            2 => axpy(&mut self.stage, y, 0.5 * h, &self.k2),
-            3 => axpy(&mut self.stage, y, h, &self.k3),
-            _ => {}
-        }
+        self.prepare_part(i, h, y, 0..y.len());
+    }
+
+    /// [`prepare`](Self::prepare) of the entries `part` alone (a caller in
+    /// lockstep integrates the others).
+    pub fn prepare_part(&mut self, i: usize, h: f64, y: &[f64], part: Range<usize>) {
+        let (a, k) = match i {
+            1 => (0.5 * h, &self.k1),
+            2 => (0.5 * h, &self.k2),
+            3 => (h, &self.k3),
+            _ => return,
+        };
+        rates::axpy(&mut self.stage[part.clone()], &y[part.clone()], a, &k[part]);
     }
 
     /// The state of stage `i` (y for stage 0, else the prepared buffer) and
@@ -117,18 +128,20 @@ impl Rk4 {
 
     /// y += h/6 (k1 + 2 k2 + 2 k3 + k4), once every stage's rate is in.
     pub fn finish(&mut self, h: f64, y: &mut [f64]) {
-        let w = h / 6.0;
-        let stages = self.k1.iter().zip(&self.k2).zip(&self.k3).zip(&self.k4);
-        for (y, (((k1, k2), k3), k4)) in y.iter_mut().zip(stages) {
-            *y += w * (k1 + 2.0 * (k2 + k3) + k4);
-        }
+        self.finish_part(h, y, 0..y.len());
     }
-}
 
-/// out = y + a k.
-fn axpy(out: &mut [f64], y: &[f64], a: f64, k: &[f64]) {
-    for ((o, y), k) in out.iter_mut().zip(y).zip(k) {
-        *o = y + a * k;
+    /// [`finish`](Self::finish) of the entries `part` alone.
+    pub fn finish_part(&mut self, h: f64, y: &mut [f64], part: Range<usize>) {
+        let k = [&self.k1, &self.k2, &self.k3, &self.k4].map(|k| &k[part.clone()]);
+        rates::advance(&mut y[part], h / 6.0, k);
+    }
+
+    /// The stage rates k1..k4, to read and write (a caller in lockstep
+    /// that integrates part of the state keeps its rates here when the run
+    /// leaves its lanes).
+    pub fn rates_mut(&mut self) -> [&mut [f64]; 4] {
+        [&mut self.k1, &mut self.k2, &mut self.k3, &mut self.k4]
     }
 }
 

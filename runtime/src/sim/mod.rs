@@ -6,6 +6,8 @@
 //! - [`integrator`]: RK4 on preallocated buffers.
 //! - [`loads`]: external loads and the [`Environment`](loads::Environment)
 //!   interface through which targets and contacts plug in.
+//! - [`rates`]: the robot's part of the state rate and of the RK4 update,
+//!   over `f64` and lanes.
 //! - [`log`]: per-step samples, a preallocated [`Recorder`](log::Recorder)
 //!   and the no-op sink `()`.
 //! - [`simulator`]: the step loop.
@@ -21,10 +23,11 @@
 pub mod integrator;
 pub mod loads;
 pub mod log;
+pub mod rates;
 pub mod simulator;
 pub mod state;
 
 pub use loads::{ControlStep, Environment, ExternalLoads, Load, LoadFrame, LoadKind, ScheduledLoads, StageTime};
 pub use log::{Recorder, Sample, Sink};
-pub use simulator::{ControlRate, Progress, SimError, Simulation, Timing, Watchdog};
+pub use simulator::{ControlRate, Progress, RobotStates, SimError, Simulation, Timing, Watchdog};
 pub use state::{InitialConditions, StateLayout, StateView};

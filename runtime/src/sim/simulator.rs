@@ -25,17 +25,18 @@
 //! next instant, applied to the base and fed forward to the impedance law
 //! as Fb.
 
-use nalgebra::Vector3;
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
 use super::integrator::Rk4;
 use super::loads::{ControlStep, Environment, ExternalLoads, StageTime};
 use super::log::{Sample, Sink};
+use super::rates;
 use super::state::{InitialConditions, StateLayout, StateView, normalize_quaternion};
 use crate::control::base::{BaseController, BaseFeedback, BaseReference};
 use crate::control::linalg;
 use crate::control::{ControlError, ControlInput, JointController, PendingTail, TipDeviation, TipReference};
 use crate::dynamics::momentum::{Momentum, base_momentum, inertial_momentum};
-use crate::dynamics::{Dynamics, StageOut, base_pose_rate};
+use crate::dynamics::{Dynamics, StageOut};
 use crate::model::Model;
 use crate::snapshot::{Snapshot, TipMotion};
 
@@ -188,7 +189,9 @@ impl Plant {
 
     /// A controller evaluation: the environment's hook, the jets at a
     /// sampling instant, then the joint torques.
-    fn control(&mut self, at: StageTime, q: &[f64], env_states: &[f64]) -> Result<(), SimError> {
+    /// `q` is the stage's joint angles, `None` where a caller in lockstep
+    /// holds them (it then supplies Jdot eta: [`Simulation::supply_tip_bias`]).
+    fn control(&mut self, at: StageTime, q: Option<&[f64]>, env_states: &[f64]) -> Result<(), SimError> {
         self.measured.copy_from_slice(&self.loads.tips);
         let sample = self.sampling.then_some(self.control_period);
         self.environment.control(&mut ControlStep {
@@ -208,6 +211,7 @@ impl Plant {
         }
         if let Some(controller) = self.controller.as_mut() {
             if !std::mem::take(&mut self.tip_bias_supplied) {
+                let q = q.expect("a caller in lockstep that holds q supplies Jdot eta");
                 self.snapshot.update_bias_accelerations(&mut *self.dynamics, q);
             }
             let input = ControlInput {
@@ -230,25 +234,13 @@ impl Plant {
     /// Rates of the external impulse (inertial; angular about the origin).
     fn impulse_rates(&self) -> [f64; 6] {
         let s = &self.snapshot;
-        let fb = Vector3::new(
-            self.loads.base[0] + self.base_actuator[0],
-            self.loads.base[1] + self.base_actuator[1],
-            self.loads.base[2] + self.base_actuator[2],
-        );
-        let nb = Vector3::new(
-            self.loads.base[3] + self.base_actuator[3],
-            self.loads.base[4] + self.base_actuator[4],
-            self.loads.base[5] + self.base_actuator[5],
-        );
-        let f_in = s.rotation * fb;
-        let mut lin = f_in;
-        let mut ang = s.r0.cross(&f_in) + s.rotation * nb;
-        for (tip, w) in s.tips.iter().zip(&self.loads.tips) {
-            let f = Vector3::new(w[0], w[1], w[2]);
-            lin += f;
-            ang += tip.position.cross(&f) + Vector3::new(w[3], w[4], w[5]);
-        }
-        [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z]
+        let base = std::array::from_fn(|i| self.loads.base[i] + self.base_actuator[i]);
+        let tips = s
+            .tips
+            .iter()
+            .zip(&self.loads.tips)
+            .map(|(tip, w)| (&tip.position.data.0[0], w));
+        rates::impulse(&s.rotation.data.0, &s.r0.data.0[0], &base, tips)
     }
 }
 
@@ -256,12 +248,17 @@ impl Plant {
     /// The part of f(t, y) before the dynamics stage: the finiteness check
     /// (unless y is `checked` already) and the base pose and eta of the
     /// snapshot.
-    fn begin_rate(&mut self, t: f64, y: &[f64], checked: bool) -> Result<(), SimError> {
-        if !checked && !linalg::all_finite(y) {
+    /// The robot's part is left to a caller in lockstep where
+    /// `robot_outside` ([`Simulation::set_robot_outside`]).
+    fn begin_rate(&mut self, t: f64, y: &[f64], checked: bool, robot_outside: bool) -> Result<(), SimError> {
+        let checks = if robot_outside { &y[self.layout.extra()] } else { y };
+        if !checked && !linalg::all_finite(checks) {
             return Err(SimError::NonFinite { t });
         }
-        let state = StateView::new(self.layout, y);
-        self.snapshot.begin_update(&state.r0(), &state.attitude(), state.eta());
+        if !robot_outside {
+            let state = StateView::new(self.layout, y);
+            self.snapshot.begin_update(&state.r0(), &state.attitude(), state.eta());
+        }
         Ok(())
     }
 
@@ -276,7 +273,14 @@ impl Plant {
     /// The part of f(t, y) after the dynamics stage up to the solve: loads,
     /// environment (its rates into `dy`), controller and the generalised
     /// force (C and J^T Fh_b left to the caller `in_lockstep`).
-    fn end_rate(&mut self, t: f64, y: &[f64], dy: &mut [f64], in_lockstep: bool) -> Result<(), SimError> {
+    fn end_rate(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        dy: &mut [f64],
+        in_lockstep: bool,
+        robot_outside: bool,
+    ) -> Result<(), SimError> {
         let layout = self.layout;
         let state = StateView::new(layout, y);
         self.loads.clear();
@@ -288,7 +292,8 @@ impl Plant {
         self.environment
             .evaluate(at, state.extra(), &self.snapshot, &mut self.loads, env_rates);
         if self.control_now {
-            self.control(at, state.q(), state.extra())?;
+            let q = (!robot_outside).then(|| state.q());
+            self.control(at, q, state.extra())?;
             if self.pending_tail().is_some() {
                 // tau and the generalised force wait for Simulation::finish_tail.
                 return Ok(());
@@ -300,19 +305,14 @@ impl Plant {
     /// The robot's rates into `dy`, once `force` holds eta'.
     fn robot_rates(&self, y: &[f64], dy: &mut [f64]) {
         let layout = self.layout;
-        let state = StateView::new(layout, y);
-        let eta = state.eta();
-        let robot_rates = &mut dy[..layout.extra().start];
-        let (r_dot, quat_dot) = base_pose_rate(
-            &state.quaternion(),
-            &Vector3::new(eta[0], eta[1], eta[2]),
-            &Vector3::new(eta[3], eta[4], eta[5]),
-        );
-        robot_rates[StateLayout::R0].copy_from_slice(r_dot.as_slice());
-        robot_rates[StateLayout::QUAT].copy_from_slice(&[quat_dot.w, quat_dot.i, quat_dot.j, quat_dot.k]);
-        robot_rates[layout.q()].copy_from_slice(&eta[6..]);
-        robot_rates[layout.eta()].copy_from_slice(&self.force);
-        robot_rates[layout.impulse()].copy_from_slice(&self.impulse_rates());
+        let eta = &y[layout.eta()];
+        let quat = y[StateLayout::QUAT].try_into().expect("4 entries");
+        let (r_dot, quat_dot) = rates::base_pose(quat, eta[..6].try_into().expect("6 entries"));
+        dy[StateLayout::R0].copy_from_slice(&r_dot);
+        dy[StateLayout::QUAT].copy_from_slice(&quat_dot);
+        dy[layout.q()].copy_from_slice(&eta[6..]);
+        dy[layout.eta()].copy_from_slice(&self.force);
+        dy[layout.impulse()].copy_from_slice(&self.impulse_rates());
     }
 }
 
@@ -323,6 +323,16 @@ pub enum Progress {
     Running,
     /// The run reached its end (its last sample is recorded).
     Finished,
+}
+
+/// The robot's states and stage rates of a run ([`Simulation::robot_states`]).
+pub struct RobotStates<'a> {
+    /// r0, the quaternion (w, x, y, z), q, eta, the impulse.
+    pub y: &'a mut [f64],
+    /// k1..k4 of the same entries.
+    pub rates: [&'a mut [f64]; 4],
+    /// The stage evaluated next (0..4).
+    pub stage: usize,
 }
 
 /// A run in progress.
@@ -356,6 +366,9 @@ pub struct Simulation {
     /// The first six rows of M eta of the stage, from a caller in lockstep
     /// ([`Simulation::supply_base_momentum`]).
     base_momentum: Option<Momentum>,
+    /// A caller in lockstep integrates the robot's states
+    /// ([`Simulation::set_robot_outside`]).
+    robot_outside: bool,
 }
 
 impl Simulation {
@@ -440,6 +453,7 @@ impl Simulation {
             lane_stage: None,
             sample_matrices: true,
             base_momentum: None,
+            robot_outside: false,
         })
     }
 
@@ -565,16 +579,24 @@ impl Simulation {
         } else {
             self.plant.control_now = self.rate == ControlRate::Continuous;
             self.plant.sampling = false;
-            self.rk4.prepare(i, h, &self.y);
+            self.rk4.prepare_part(i, h, &self.y, self.integrated());
         }
         // A step's first stage is at y, which the last step's end checked.
         let checked = i == 0 && self.k > 0;
-        self.plant
-            .begin_rate(self.stage_time(), self.rk4.point(i, &self.y), checked)
+        let (t, outside) = (self.stage_time(), self.robot_outside);
+        self.plant.begin_rate(t, self.rk4.point(i, &self.y), checked, outside)
     }
 
-    /// The time of the next stage.
-    fn stage_time(&self) -> f64 {
+    /// The entries of the state the run integrates itself: all, or the
+    /// environment's where a caller in lockstep integrates the robot's.
+    fn integrated(&self) -> std::ops::Range<usize> {
+        let extra = self.plant.layout.extra();
+        if self.robot_outside { extra } else { 0..extra.end }
+    }
+
+    /// The time of the next stage (of the stage being evaluated, after
+    /// [`begin_stage`](Self::begin_stage)).
+    pub fn stage_time(&self) -> f64 {
         match self.stage {
             0 => self.time(),
             i => self.time() + Rk4::offset(i, self.timing.step),
@@ -633,7 +655,8 @@ impl Simulation {
         }
         let (t, i) = (self.stage_time(), self.stage);
         let (point, rate) = self.rk4.stage(i, &self.y);
-        self.plant.end_rate(t, point, rate, lane_stage.is_some())
+        self.plant
+            .end_rate(t, point, rate, lane_stage.is_some(), self.robot_outside)
     }
 
     /// The generalised force f of the stage after
@@ -685,8 +708,10 @@ impl Simulation {
     /// [`stage_force`](Self::stage_force): the rates, logging and the integrator.
     pub fn finish_stage(&mut self, sink: &mut dyn Sink) -> Result<Progress, SimError> {
         let i = self.stage;
-        let (point, rate) = self.rk4.stage(i, &self.y);
-        self.plant.robot_rates(point, rate);
+        if !self.robot_outside {
+            let (point, rate) = self.rk4.stage(i, &self.y);
+            self.plant.robot_rates(point, rate);
+        }
         if self.records() {
             self.record(sink);
         }
@@ -698,12 +723,15 @@ impl Simulation {
             return Ok(Progress::Running);
         }
         self.stage = 0;
-        self.rk4.finish(self.timing.step, &mut self.y);
-        normalize_quaternion(&mut self.y);
+        let integrated = self.integrated();
+        self.rk4.finish_part(self.timing.step, &mut self.y, integrated.clone());
+        if !self.robot_outside {
+            normalize_quaternion(&mut self.y);
+        }
         let extra = self.plant.layout.extra();
         self.plant.environment.normalize(&mut self.y[extra]);
         self.k += 1;
-        if linalg::all_finite(&self.y) {
+        if linalg::all_finite(&self.y[integrated]) {
             Ok(Progress::Running)
         } else {
             Err(SimError::NonFinite { t: self.time() })
@@ -776,6 +804,55 @@ impl Simulation {
         plant.generalized_force(t, true)
     }
 
+    /// Declares that a caller in lockstep integrates the robot's states
+    /// (r0, the quaternion, q, eta and the impulse: [`robot_states`](Self::robot_states))
+    /// on lanes (`true`), or that the run integrates them again (`false`,
+    /// once the caller wrote them back). While it does, the run integrates
+    /// only the environment's states and checks only their finiteness; the
+    /// caller computes the stage's robot state from its own, checks it,
+    /// hands the base pose and eta to [`begin_robot_point`](Self::begin_robot_point)
+    /// after [`begin_stage`](Self::begin_stage), supplies Jdot eta at a
+    /// controller evaluation, computes the robot's rates
+    /// ([`rates`](super::rates)), writes y back before a recorded stage's
+    /// [`finish_stage`](Self::finish_stage) ([`records`](Self::records))
+    /// and updates and checks its states after a step's last stage.
+    pub fn set_robot_outside(&mut self, outside: bool) {
+        self.robot_outside = outside;
+    }
+
+    /// The robot's states (y up to the environment's) and their RK4 stage
+    /// rates k1..k4, and the stage evaluated next: what a caller that
+    /// integrates them reads when the run enters its lanes and writes
+    /// back when it leaves them.
+    pub fn robot_states(&mut self) -> RobotStates<'_> {
+        let robot = 0..self.plant.layout.extra().start;
+        let [k1, k2, k3, k4] = self.rk4.rates_mut();
+        RobotStates {
+            y: &mut self.y[robot.clone()],
+            rates: [
+                &mut k1[robot.clone()],
+                &mut k2[robot.clone()],
+                &mut k3[robot.clone()],
+                &mut k4[robot],
+            ],
+            stage: self.stage,
+        }
+    }
+
+    /// The stage evaluated next (0..4) and the step, s.
+    pub fn stage_index(&self) -> (usize, f64) {
+        (self.stage, self.timing.step)
+    }
+
+    /// The base pose (r0, the quaternion w, x, y, z) and eta of the stage,
+    /// from a caller that integrates the robot's states, after
+    /// [`begin_stage`](Self::begin_stage): the snapshot's, as the run's own
+    /// stage would set them.
+    pub fn begin_robot_point(&mut self, r0: &[f64; 3], quat: &[f64; 4], eta: &[f64]) {
+        let attitude = UnitQuaternion::from_quaternion(Quaternion::new(quat[0], quat[1], quat[2], quat[3]));
+        self.plant.snapshot.begin_update(&Vector3::from(*r0), &attitude, eta);
+    }
+
     /// The joint controller that evaluates at the stage being prepared
     /// (after [`begin_stage`](Self::begin_stage)), if it does: for a caller
     /// in lockstep that supplies its
@@ -789,8 +866,10 @@ impl Simulation {
     }
 
     /// Whether the stage being evaluated is recorded: a step's first stage
-    /// at a multiple of the decimation, and the final evaluation.
-    fn records(&self) -> bool {
+    /// at a multiple of the decimation, and the final evaluation (its
+    /// sample reads the state: a caller that integrates the robot's states
+    /// writes them back before [`finish_stage`](Self::finish_stage)).
+    pub fn records(&self) -> bool {
         self.finishing || (self.stage == 0 && self.k.is_multiple_of(self.timing.decimation))
     }
 
