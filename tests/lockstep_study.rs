@@ -9,7 +9,8 @@
 //! controller evaluations. An error writing a row stops a lockstep study
 //! as it stops one at one lane: the runs under way end and are handed over.
 //! A lane whose M is not positive definite fails its own run, as the
-//! scalar path does, and leaves the rows of the other lanes' runs as they are.
+//! scalar path does, and leaves the rows of the other lanes' runs as they
+//! are; so does a run whose state becomes non-finite.
 
 mod common;
 
@@ -128,30 +129,21 @@ fn rows_and_histories_are_the_same_bytes_at_1_4_and_8_lanes_on_1_and_2_threads()
 fn damped_and_exact_lanes_in_one_study_give_the_scalar_rows() {
     let dir = tempfile::tempdir().unwrap();
     let dir = dir.path();
-    let base = common::workspace().join("scenarios/capture.yaml");
-    let text = format!(
-        "extends: {}
-name: lockstep_damped
-duration: 0.3
+    let file = capture_study_file(
+        dir,
+        "lockstep_damped",
+        "duration: 0.3
 controller:
   impedance:
-    singularity: {{threshold: 1.0e-3, action: damped, damping: 0.05}}
+    singularity: {threshold: 1.0e-3, action: damped, damping: 0.05}
 study:
   parameters:
-    target.spin_rate_deg_s: {{uniform: {{min: 2.0, max: 10.0}}}}
+    target.spin_rate_deg_s: {uniform: {min: 2.0, max: 10.0}}
     controller.impedance.singularity.threshold: [1.0e-3, 0.5]
 ",
-        base.display()
     );
-    let file = dir.join("damped.yaml");
-    std::fs::write(&file, text).unwrap();
-    let file = file.to_str().unwrap();
     let common = ["--runs", "6", "--seed", "5"];
-    study(
-        dir,
-        &[&[file][..], &common, &["--lanes", "1", "--out", "scalar"]].concat(),
-    );
-    let rows = String::from_utf8(bytes(dir.join("scalar/runs.csv"))).unwrap();
+    let rows = scalar_rows(dir, &file, &common);
     let sigma = rows
         .lines()
         .next()
@@ -165,12 +157,54 @@ study:
     });
     assert!(damped.count() > 0, "no run was damped:\n{rows}");
     assert!(!rows.contains("nearly singular"), "a damped run stopped:\n{rows}");
+    assert_scalar_rows_at_4_and_8_lanes(dir, &file, &common);
+}
+
+/// Runs whose state becomes non-finite (stiffnesses far beyond what the
+/// 1-ms RK4 step resolves) stop on lanes where and as they stop alone: at
+/// a stage's point (the lanes check the robot's states they integrate), at
+/// a step's end, or in the controller, beside runs that go on.
+#[test]
+fn runs_that_diverge_on_lanes_stop_with_the_scalar_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let dir = dir.path();
+    let parameters = "duration: 0.2
+study:
+  parameters:
+    controller.impedance.stiffness: [100.0, 1.0e9, 100.0, 1.0e12, 1.0e7]
+";
+    let file = capture_study_file(dir, "lockstep_diverging", parameters);
+    let common = ["--runs", "7", "--seed", "1"];
+    let rows = scalar_rows(dir, &file, &common);
+    let diverged = rows.matches("the state became non-finite").count();
+    assert!(diverged >= 2, "fewer than two runs diverged:\n{rows}");
+    assert!(
+        rows.contains("0.0035 s: the state"),
+        "no run stopped inside a step:\n{rows}"
+    );
+    assert_scalar_rows_at_4_and_8_lanes(dir, &file, &common);
+}
+
+/// A study named `name` that extends `scenarios/capture.yaml` with `rest`.
+fn capture_study_file(dir: &Path, name: &str, rest: &str) -> String {
+    let base = common::workspace().join("scenarios/capture.yaml");
+    let file = dir.join(format!("{name}.yaml"));
+    let text = format!("extends: {}\nname: {name}\n{rest}", base.display());
+    std::fs::write(&file, text).unwrap();
+    file.to_str().unwrap().to_owned()
+}
+
+/// The rows of the study `file` run with `args` at one lane (into `scalar/`).
+fn scalar_rows(dir: &Path, file: &str, args: &[&str]) -> String {
+    study(dir, &[&[file][..], args, &["--lanes", "1", "--out", "scalar"]].concat());
+    String::from_utf8(bytes(dir.join("scalar/runs.csv"))).unwrap()
+}
+
+/// The study `file` run with `args` at 4 and 8 lanes gives the rows of `scalar/`.
+fn assert_scalar_rows_at_4_and_8_lanes(dir: &Path, file: &str, args: &[&str]) {
     for lanes in ["4", "8"] {
         let out = format!("l{lanes}");
-        study(
-            dir,
-            &[&[file][..], &common, &["--lanes", lanes, "--out", &out]].concat(),
-        );
+        study(dir, &[&[file][..], args, &["--lanes", lanes, "--out", &out]].concat());
         assert!(
             bytes(dir.join("scalar/runs.csv")) == bytes(dir.join(&out).join("runs.csv")),
             "runs.csv differs at {lanes} lanes"

@@ -302,6 +302,28 @@ where
     unsafe { std::slice::from_raw_parts_mut(values.as_mut_ptr().cast(), values.len()) }
 }
 
+/// `dst[k]` = lane `i` of `src[k]`.
+#[inline]
+pub fn read_lane<const N: usize>(src: &[Lanes<N>], i: usize, dst: &mut [f64])
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    for (d, s) in dst.iter_mut().zip(as_arrays(src)) {
+        *d = s[i];
+    }
+}
+
+/// Lane `i` of `dst[k]` = `src[k]`.
+#[inline]
+pub fn write_lane<const N: usize>(dst: &mut [Lanes<N>], i: usize, src: &[f64])
+where
+    LaneCount<N>: SupportedLaneCount,
+{
+    for (d, s) in as_arrays_mut(dst).iter_mut().zip(src) {
+        d[i] = *s;
+    }
+}
+
 /// `(sin x_k, cos x_k)` of every lane of every angle: [`trig::sin_cos`] of
 /// each angle's lanes, so lane `i` is the scalar generated code's value.
 #[inline]

@@ -249,6 +249,11 @@ impl Environment for CaptureWorld {
         rates[CONTACT_IMPULSE].copy_from_slice(&impulse);
     }
 
+    fn reads_robot_base(&self) -> bool {
+        // The contact reads the tips alone.
+        self.scheduled.reads_robot_base()
+    }
+
     fn normalize(&self, states: &mut [f64]) {
         target::normalize(&mut states[..target::STATES]);
     }

@@ -110,6 +110,14 @@ pub trait Environment: Send + Any {
         rates: &mut [f64],
     );
 
+    /// Whether [`evaluate`](Self::evaluate) reads the robot's base pose and
+    /// eta (the snapshot's `r0`, `attitude`, `rotation` and `eta`) besides
+    /// its tips; a caller in lockstep hands them to a run only at the
+    /// stages that read them ([`Simulation::reads_base_point`](super::Simulation::reads_base_point)).
+    fn reads_robot_base(&self) -> bool {
+        true
+    }
+
     /// Projects the states back onto their manifold after a step (for
     /// example renormalises quaternions).
     fn normalize(&self, _states: &mut [f64]) {}
@@ -197,6 +205,19 @@ pub struct ScheduledLoads {
 }
 
 impl Environment for ScheduledLoads {
+    fn reads_robot_base(&self) -> bool {
+        let inertial = |l: &Load| {
+            matches!(
+                l.kind,
+                LoadKind::Base {
+                    frame: LoadFrame::Inertial,
+                    ..
+                }
+            )
+        };
+        self.loads.iter().any(inertial)
+    }
+
     fn evaluate(
         &mut self,
         at: StageTime,

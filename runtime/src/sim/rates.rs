@@ -93,11 +93,35 @@ pub fn axpy<T: Real>(out: &mut [T], y: &[T], a: T, k: &[T]) {
 /// The RK4 update y += w (k1 + 2 (k2 + k3) + k4), w = h/6.
 #[inline(always)]
 pub fn advance<T: Real>(y: &mut [T], w: T, k: [&[T]; 4]) {
-    let two = T::splat(2.0);
     let stages = k[0].iter().zip(k[1]).zip(k[2]).zip(k[3]);
     for (y, (((k1, k2), k3), k4)) in y.iter_mut().zip(stages) {
-        *y = *y + w * (*k1 + two * (*k2 + *k3) + *k4);
+        *y = advanced(*y, w, [*k1, *k2, *k3, *k4]);
     }
+}
+
+/// One entry of [`advance`]: y + w (k1 + 2 (k2 + k3) + k4).
+#[inline(always)]
+pub fn advanced<T: Real>(y: T, w: T, k: [T; 4]) -> T {
+    y + w * (k[0] + T::splat(2.0) * (k[1] + k[2]) + k[3])
+}
+
+/// R0 (column-major) of the stored quaternion [w, x, y, z], as nalgebra's
+/// `UnitQuaternion::from_quaternion(q).to_rotation_matrix()`: q over its
+/// norm sqrt((x^2 + z^2) + (y^2 + w^2)), then the products of its entries.
+#[inline(always)]
+pub fn rotation<T: Real>(quat: &[T; 4]) -> Mat3<T> {
+    let [w, i, j, k] = *quat;
+    let norm = (T::splat(0.0) + ((i * i + k * k) + (j * j + w * w))).sqrt();
+    let [w, i, j, k] = [w, i, j, k].map(|x| x / norm);
+    let two = T::splat(2.0);
+    let (ww, ii, jj, kk) = (w * w, i * i, j * j, k * k);
+    let (ij, wk, wj) = (i * j * two, w * k * two, w * j * two);
+    let (ik, jk, wi) = (i * k * two, j * k * two, w * i * two);
+    [
+        [ww + ii - jj - kk, wk + ij, ik - wj],
+        [ij - wk, ww - ii + jj - kk, wi + jk],
+        [wj + ik, jk - wi, ww - ii - jj + kk],
+    ]
 }
 
 /// The quaternion [w, x, y, z] over its norm sqrt(((w^2 + x^2) + y^2) + z^2).
@@ -109,7 +133,7 @@ pub fn normalized<T: Real>(quat: &[T; 4]) -> [T; 4] {
 
 #[cfg(test)]
 mod tests {
-    use nalgebra::{Matrix3, Quaternion, Vector3};
+    use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
     use spacearm_core::lanes::Lanes;
@@ -161,6 +185,8 @@ mod tests {
                 std::array::from_fn(|j| std::array::from_fn(|i| lanes(rotation[3 * j + i])));
             let l_tips: Vec<_> = tips.iter().map(|(p, w)| (p.map(lanes), w.map(lanes))).collect();
             let (pose, unit) = (base_pose(&l_quat, &l_eta), normalized(&l_quat));
+            let want_rotation = UnitQuaternion::from_quaternion(q).to_rotation_matrix().into_inner();
+            let got_rotation = super::rotation(&l_quat);
             let got_impulse = impulse(
                 &l_rotation,
                 &r0.map(lanes),
@@ -178,6 +204,8 @@ mod tests {
                 );
                 assert_eq!(bits(&got_impulse), want_impulse.map(f64::to_bits));
                 assert_eq!(bits(&unit), want_unit.map(f64::to_bits), "{quat:?}");
+                let want: Vec<_> = want_rotation.iter().map(|x| x.to_bits()).collect();
+                assert_eq!(bits(got_rotation.as_flattened()), want, "{quat:?}");
             }
         }
     }

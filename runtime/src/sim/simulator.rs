@@ -844,6 +844,15 @@ impl Simulation {
         (self.stage, self.timing.step)
     }
 
+    /// Whether the stage being evaluated reads the snapshot's base pose and
+    /// eta: a controller's (or the jets') evaluation, a recorded stage, or
+    /// an environment that reads them ([`Environment::reads_robot_base`]).
+    /// A caller that integrates the robot's states hands them over
+    /// ([`begin_robot_point`](Self::begin_robot_point)) only then.
+    pub fn reads_base_point(&self) -> bool {
+        self.plant.control_now || self.records() || self.plant.environment.reads_robot_base()
+    }
+
     /// The base pose (r0, the quaternion w, x, y, z) and eta of the stage,
     /// from a caller that integrates the robot's states, after
     /// [`begin_stage`](Self::begin_stage): the snapshot's, as the run's own

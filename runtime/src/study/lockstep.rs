@@ -45,10 +45,11 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Condvar, Mutex, PoisonError};
 
-use spacearm_core::lanes::{LaneCount, LaneStage, Lanes, SupportedLaneCount, as_arrays, as_arrays_mut};
+use spacearm_core::lanes::{LaneCount, LaneStage, Lanes, SupportedLaneCount, read_lane, write_lane};
 
 use super::StudyError;
 use super::execute::OnFinished;
+use super::lane_robot::LaneRobot;
 use super::outcome::{RunCapture, RunOutcome, checked, panic_failure, run_guarded};
 use super::spec::Study;
 use super::table::{Columns, Row};
@@ -57,7 +58,7 @@ use crate::control::tail::{self, TailInput, TailScratch};
 use crate::dynamics::momentum::base_rows;
 use crate::dynamics::tip_map::{self, InertialTip};
 use crate::model::Model;
-use crate::sim::{Progress, SimError, Simulation};
+use crate::sim::{Progress, SimError, Simulation, rates};
 use crate::snapshot::TipMotion;
 
 /// A robot's lane `stage` function (the generated `LaneFunctions::stage`).
@@ -339,9 +340,11 @@ where
     queue: &'q Queue<'a>,
     kernels: LaneKernels<N>,
     lanes: [Option<Lane<'a>>; N],
-    /// The gathered q and eta of every lane, and the lane stage's outputs.
-    q: Vec<Lanes<N>>,
-    eta: Vec<Lanes<N>>,
+    /// The robot's states of every lane, integrated on lanes.
+    robot: LaneRobot<N>,
+    /// One lane's stage point: r0, the quaternion, eta.
+    point: ([f64; 3], [f64; 4], Vec<f64>),
+    /// The lane stage's outputs.
     out: Option<LaneStage<N>>,
     /// The gathered generalised forces, solved in place.
     force: Vec<Lanes<N>>,
@@ -351,7 +354,7 @@ where
     joints: Vec<std::ops::Range<usize>>,
     /// Each arm's tip twist J eta (6 per arm).
     twists: Vec<Lanes<N>>,
-    /// The gathered base pose of the snapshots: r0, then R0 column-major.
+    /// The base pose of the stage points: r0, then R0 column-major.
     base_pose: [Lanes<N>; 12],
     /// Each tip in inertial space.
     tips: Vec<InertialTip<Lanes<N>>>,
@@ -375,8 +378,8 @@ where
             queue,
             kernels,
             lanes: std::array::from_fn(|_| None),
-            q: Vec::new(),
-            eta: Vec::new(),
+            robot: LaneRobot::default(),
+            point: ([0.0; 3], [0.0; 4], Vec::new()),
             out: None,
             force: Vec::new(),
             wrenches: Vec::new(),
@@ -408,7 +411,7 @@ where
                 continue;
             }
             if self.queue.handover.someone_waits() {
-                self.queue.handover.hand_over(&mut self.lanes);
+                self.hand_over();
             }
             self.round();
         }
@@ -416,10 +419,41 @@ where
 
     /// Puts `runs` (handed over) into empty lanes.
     fn place(&mut self, runs: Vec<Lane<'a>>) {
-        let mut free = self.lanes.iter_mut().filter(|l| l.is_none());
-        for run in runs {
-            *free.next().expect("no more runs than empty lanes") = Some(run);
+        let mut free = (0..N)
+            .filter(|&i| self.lanes[i].is_none())
+            .collect::<Vec<_>>()
+            .into_iter();
+        for mut run in runs {
+            let i = free.next().expect("no more runs than empty lanes");
+            self.robot.load(i, run.run.simulation_mut());
+            self.lanes[i] = Some(run);
         }
+    }
+
+    /// Hands half of the runs over to a waiting worker, their robot states
+    /// written back into them.
+    fn hand_over(&mut self) {
+        for (i, lane) in self.lanes.iter_mut().enumerate() {
+            if let Some(lane) = lane {
+                self.robot.store(i, lane.run.simulation_mut());
+            }
+        }
+        self.queue.handover.hand_over(&mut self.lanes);
+        for (i, lane) in self.lanes.iter_mut().enumerate() {
+            if let Some(lane) = lane {
+                self.robot.load(i, lane.run.simulation_mut());
+            }
+        }
+    }
+
+    /// Ends the run of lane `i` (its robot states written back unless it
+    /// panicked), keeping the first error of `finished`.
+    fn end(&mut self, i: usize, stop: Stop) {
+        if let (false, Some(lane)) = (matches!(stop, Stop::Panic(_)), self.lanes[i].as_mut()) {
+            self.robot.store(i, lane.run.simulation_mut());
+        }
+        let done = end_lane(self.queue, &mut self.lanes[i], stop);
+        self.keep(done);
     }
 
     /// Keeps the first error of `finished`.
@@ -439,7 +473,9 @@ where
                     None
                 });
                 self.lanes[i] = next.map(|mut lane| {
-                    lane.run.simulation_mut().share_wall_clock(N);
+                    let sim = lane.run.simulation_mut();
+                    sim.share_wall_clock(N);
+                    self.robot.load(i, sim);
                     lane
                 });
             }
@@ -451,11 +487,11 @@ where
     /// one lane solve gives the accelerations of all, each ends its stage.
     fn round(&mut self) {
         self.each_lane(|run| run.simulation_mut().begin_stage().map(|()| Progress::Running));
-        if !self.gather() {
+        if !self.begin_points() {
             return;
         }
         let (stage, out) = (self.kernels.stage, self.out.as_mut().expect("gathered"));
-        let (q, eta) = (&self.q, &self.eta);
+        let (q, eta) = (self.robot.q(), self.robot.eta());
         if let Err(payload) = catch_unwind(AssertUnwindSafe(|| stage(q, eta, out))) {
             return self.end_all(&*payload);
         }
@@ -474,7 +510,32 @@ where
         if let Err(payload) = catch_unwind(AssertUnwindSafe(|| self.solve())) {
             return self.end_all(&*payload);
         }
+        for (i, lane) in self.lanes.iter_mut().enumerate() {
+            if let Some(lane) = lane.as_mut().filter(|l| l.run.simulation().records()) {
+                self.robot.store_state(i, lane.run.simulation_mut());
+            }
+        }
+        let last: [bool; N] = std::array::from_fn(|i| self.lanes[i].is_some() && self.robot.stage(i) == 3);
         self.each_lane(|run| run.finish_stage());
+        self.finish_steps(last);
+    }
+
+    /// The robot's step update of the lanes that ended their step's `last`
+    /// stage and still run; a lane whose states are no longer finite ends
+    /// as the scalar step would end it.
+    fn finish_steps(&mut self, last: [bool; N]) {
+        let done = (0..N)
+            .filter(|&i| last[i] && self.lanes[i].is_some())
+            .map(|i| 1 << i)
+            .sum();
+        if done == 0 {
+            return;
+        }
+        let finite = self.robot.finish(done);
+        for i in (0..N).filter(|&i| done & (1 << i) != 0 && !finite[i]) {
+            let t = self.lanes[i].as_ref().expect("running").run.simulation().time();
+            self.end(i, Stop::Error(SimError::NonFinite { t }));
+        }
     }
 
     /// Ends every lane's run as failed by `payload`, a panic of a lane call
@@ -482,8 +543,7 @@ where
     fn end_all(&mut self, payload: &(dyn std::any::Any + Send)) {
         for i in 0..N {
             if self.lanes[i].is_some() {
-                let done = end_lane(self.queue, &mut self.lanes[i], Stop::Panic(panic_failure(payload)));
-                self.keep(done);
+                self.end(i, Stop::Panic(panic_failure(payload)));
             }
         }
     }
@@ -493,12 +553,11 @@ where
     fn each_lane(&mut self, step: impl Fn(&mut (dyn SteppedRun + 'a)) -> Result<Progress, SimError>) {
         for i in 0..N {
             let Some(lane) = self.lanes[i].as_mut() else { continue };
-            let done = match guarded(|| step(&mut *lane.run)) {
-                Ok(Progress::Running) => continue,
-                Ok(Progress::Finished) => end_lane(self.queue, &mut self.lanes[i], Stop::Finished),
-                Err(stop) => end_lane(self.queue, &mut self.lanes[i], stop),
-            };
-            self.keep(done);
+            match guarded(|| step(&mut *lane.run)) {
+                Ok(Progress::Running) => {}
+                Ok(Progress::Finished) => self.end(i, Stop::Finished),
+                Err(stop) => self.end(i, stop),
+            }
         }
     }
 
@@ -545,7 +604,7 @@ where
             return;
         }
         let out = self.out.as_ref().expect("gathered");
-        let rows = base_rows(&out.m, &self.eta, Lanes::splat(-0.0));
+        let rows = base_rows(&out.m, self.robot.eta(), Lanes::splat(-0.0));
         for (i, lane) in self.lanes.iter_mut().enumerate() {
             if let (true, Some(lane)) = (due[i], lane) {
                 lane.run.simulation_mut().supply_base_momentum(&rows.map(|v| v.lane(i)));
@@ -563,7 +622,7 @@ where
         if !due.contains(&true) {
             return;
         }
-        (self.kernels.tip_bias)(&self.q, &self.eta, &mut self.tip_bias);
+        (self.kernels.tip_bias)(self.robot.q(), self.robot.eta(), &mut self.tip_bias);
         for (i, lane) in self.lanes.iter_mut().enumerate() {
             if let (true, Some(lane)) = (due[i], lane) {
                 let dst = lane.run.simulation_mut().supply_tip_bias();
@@ -593,8 +652,7 @@ where
             read_lane(&self.tail.tau, i, &mut self.tail.lane_tau);
             let (lane, tau) = (self.lanes[i].as_mut().expect("pending"), &self.tail.lane_tau);
             if let Err(stop) = guarded(|| lane.run.simulation_mut().finish_tail(tau)) {
-                let done = end_lane(self.queue, &mut self.lanes[i], stop);
-                self.keep(done);
+                self.end(i, stop);
             }
         }
     }
@@ -644,6 +702,7 @@ where
             }
         }
         let out = self.out.as_ref().expect("gathered");
+        let base_wrench: [Lanes<N>; 6] = self.force[..6].try_into().expect("6 base entries");
         for (f, c) in self.force.iter_mut().zip(&out.c) {
             *f = *f - *c;
         }
@@ -659,11 +718,11 @@ where
             tip_map::add_transpose_mul(&jac.base, &jac.joints, &w, base, &mut rest[joints.clone()]);
         }
         (self.kernels.solve)(&out.factors, &mut self.force);
-        for (i, lane) in self.lanes.iter_mut().enumerate() {
-            if let Some(lane) = lane {
-                read_lane(&self.force, i, lane.run.simulation_mut().stage_force());
-            }
-        }
+        let r0 = self.base_pose[..3].try_into().expect("r0");
+        let loads = self.wrenches.chunks_exact(6).map(|w| w.try_into().expect("6 per arm"));
+        let tips = self.tips.iter().map(|t| &t.position).zip(loads);
+        let impulse = rates::impulse(&rotation, r0, &base_wrench, tips);
+        self.robot.set_rates(&self.force, &impulse);
     }
 
     /// The gathered base attitudes R0 (column-major).
@@ -671,37 +730,51 @@ where
         std::array::from_fn(|c| std::array::from_fn(|i| self.base_pose[3 + 3 * c + i]))
     }
 
-    /// Gathers q, eta and the base pose of the lanes with a run (a lane
-    /// without one takes a copy of the first that has one); `false` if no
-    /// lane has a run.
-    fn gather(&mut self) -> bool {
+    /// The stage points of the lanes with a run on lanes (a lane whose
+    /// point is not finite ends as the scalar stage would end it; a lane
+    /// without a run takes a copy of the first that has one), each handed
+    /// to its run where the run reads it ([`Simulation::reads_base_point`],
+    /// [`Simulation::begin_robot_point`]), and their base pose (R0 from the
+    /// quaternion as the runs compute it); `false` if no lane has a run.
+    fn begin_points(&mut self) -> bool {
+        let stages = self
+            .lanes
+            .each_ref()
+            .map(|l| l.as_ref().map(|l| l.run.simulation().stage_index()));
+        self.robot.prepare(stages);
+        let finite = self.robot.point_finite();
+        for i in (0..N).filter(|&i| stages[i].is_some() && !finite[i]) {
+            let t = self.lanes[i].as_ref().expect("a run").run.simulation().stage_time();
+            self.end(i, Stop::Error(SimError::NonFinite { t }));
+        }
         let Some(first) = self.lanes.iter().position(Option::is_some) else {
             return false;
         };
-        let sims: [&Simulation; N] = std::array::from_fn(|i| {
-            let lane = self.lanes[i].as_ref().or(self.lanes[first].as_ref());
-            lane.expect("lane `first` has a run").run.simulation()
-        });
         if self.out.is_none() {
-            let model: &Model = sims[first].model();
-            self.q = vec![Lanes::splat(0.0); model.dof()];
-            self.eta = vec![Lanes::splat(0.0); model.dof() + 6];
+            let model: &Model = self.lanes[first].as_ref().expect("a run").run.simulation().model();
             self.out = Some(LaneStage::for_model(model));
             self.force = vec![Lanes::splat(0.0); model.nv()];
             self.wrenches = vec![Lanes::splat(0.0); 6 * model.arms.len()];
             self.joints = model.arms.iter().map(|a| a.joints.clone()).collect();
             self.twists = vec![Lanes::splat(0.0); 6 * model.arms.len()];
             self.tip_bias = vec![[Lanes::splat(0.0); 6]; model.arms.len()];
+            self.point.2 = vec![0.0; model.nv()];
         }
-        for (i, sim) in sims.iter().enumerate() {
-            let (q, eta) = sim.stage_point();
-            write_lane(&mut self.q, i, q);
-            write_lane(&mut self.eta, i, eta);
-            let s = sim.snapshot();
-            let (r0, rotation) = self.base_pose.split_at_mut(3);
-            write_lane(r0, i, s.r0.as_slice());
-            write_lane(rotation, i, s.rotation.as_slice());
+        for i in 0..N {
+            let Some(lane) = self.lanes[i].as_mut() else {
+                self.robot.copy_point(first, i);
+                continue;
+            };
+            let sim = lane.run.simulation_mut();
+            if sim.reads_base_point() {
+                let (r0, quat, eta) = &mut self.point;
+                self.robot.read_point(i, r0, quat, eta);
+                sim.begin_robot_point(r0, quat, eta);
+            }
         }
+        self.base_pose[..3].copy_from_slice(&self.robot.r0());
+        let rotation = rates::rotation(&self.robot.quaternion());
+        self.base_pose[3..].copy_from_slice(rotation.as_flattened());
         true
     }
 }
@@ -720,8 +793,9 @@ where
         let lanes = self.out.as_ref().expect("gathered");
         let definite = lanes.positive_definite();
         for ((twist, jac), joints) in self.twists.chunks_exact_mut(6).zip(&lanes.jacobians).zip(&self.joints) {
-            let qd = &self.eta[6 + joints.start..6 + joints.end];
-            twist.copy_from_slice(&tip_map::twist(&jac.base, &jac.joints, &self.eta[..6], qd));
+            let eta = self.robot.eta();
+            let qd = &eta[6 + joints.start..6 + joints.end];
+            twist.copy_from_slice(&tip_map::twist(&jac.base, &jac.joints, &eta[..6], qd));
         }
         let (r0, rotation) = (self.base_pose[..3].try_into().expect("r0"), self.base_rotation());
         self.tips.clear();
@@ -845,26 +919,6 @@ where
     read_lane(&tip.velocity, i, dst.velocity.as_mut_slice());
     read_lane(&tip.angular_velocity, i, dst.angular_velocity.as_mut_slice());
     read_lane(twist, i, dst.twist_base.as_mut_slice());
-}
-
-/// `dst[k]` = lane `i` of `src[k]`.
-fn read_lane<const N: usize>(src: &[Lanes<N>], i: usize, dst: &mut [f64])
-where
-    LaneCount<N>: SupportedLaneCount,
-{
-    for (d, s) in dst.iter_mut().zip(as_arrays(src)) {
-        *d = s[i];
-    }
-}
-
-/// Lane `i` of `dst[k]` = `src[k]`.
-fn write_lane<const N: usize>(dst: &mut [Lanes<N>], i: usize, src: &[f64])
-where
-    LaneCount<N>: SupportedLaneCount,
-{
-    for (d, s) in as_arrays_mut(dst).iter_mut().zip(src) {
-        d[i] = *s;
-    }
 }
 
 #[cfg(test)]

@@ -30,6 +30,7 @@ pub mod append;
 pub mod document;
 mod error;
 pub mod execute;
+mod lane_robot;
 pub mod lockstep;
 pub mod outcome;
 pub mod output;
