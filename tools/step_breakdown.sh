@@ -28,7 +28,7 @@ perf report -i "$work/perf.data" --no-children --stdio --sort symbol 2>/dev/null
         else if (sym ~ /control::impedance|control::linalg|control::reduction|control::rotation|control::base|control::tail|supply_reductions|tail_on_lanes|atan2|nalgebra::linalg/) part = "control law (impedance, jets)"
         else if (sym ~ /capture::(target|grasp|sequence|sensor)|__sincos|__cos|__ieee754_log|__exp|rand_chacha/) part = "target, contact, sensors"
         else if (sym ~ /capture::metrics|sim::log|Recorder|study::retain/) part = "metrics and logging"
-        else if (sym ~ /study::lockstep/) part = "lanes: gather and scatter"
+        else if (sym ~ /study::(lockstep|lane_robot)/) part = "lanes: gather and scatter"
         else if (sym ~ /sim::simulator|sim::integrator|sim::state|snapshot|memmove|memcpy|memset/) part = "plant, snapshot, RK4 bookkeeping"
         else if (sym ~ /png|plotters|fdeflate|ab_glyph|deflate|crc32|figures|output/) part = "outputs and plots"
         else part = "other (start-up, kernel, allocation)"
