@@ -157,14 +157,15 @@ pub trait JointController: Send {
     /// evaluation reads (same layout as [`reduction`](Self::reduction)'s):
     /// that evaluation uses it instead of computing it, and may leave its
     /// [`tail`] to the caller ([`pending_tail`](Self::pending_tail)), which
-    /// then need not copy M and the Jacobians into the snapshot
+    /// then need not copy M, C and the Jacobians into the snapshot
     /// ([`reads_matrices`](Self::reads_matrices)). Ignored by controllers
     /// without a reduction.
     fn supply_reduction(&mut self, _lanes: &dyn reduction::LaneReduction, _lane: usize) {}
 
-    /// Whether the next evaluation reads M and the Jacobians of its
+    /// Whether the next evaluation reads M, C and the Jacobians of its
     /// snapshot: not when a supplied reduction left its [`tail`] to the
-    /// caller in lockstep.
+    /// caller in lockstep (which evaluates it with the lanes' M, C and
+    /// Jacobians).
     fn reads_matrices(&self) -> bool {
         true
     }

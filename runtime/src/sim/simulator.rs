@@ -623,7 +623,7 @@ impl Simulation {
     /// lockstep that declares the stage with [`set_lane_stage`](Self::set_lane_stage)
     /// leaves the factors out, and M, the Jacobians, C and the base-frame
     /// tip poses too where [`reads_matrices`](Self::reads_matrices) is
-    /// false (C not at a controller evaluation either).
+    /// false.
     pub fn stage_out(&mut self) -> StageOut<'_> {
         self.external_stage = true;
         self.plant.snapshot.stage_out()
@@ -677,8 +677,7 @@ impl Simulation {
     /// computes them), and it subtracts C from the generalised force
     /// ([`stage_force`](Self::stage_force)), adds J^T w of the tip loads
     /// ([`stage_tip_loads`](Self::stage_tip_loads)) and solves. C is
-    /// written into the snapshot only at a stage that reads matrices or
-    /// evaluates a controller.
+    /// written into the snapshot only at a stage that reads matrices.
     pub fn set_lane_stage(&mut self, definite: bool) -> &mut [TipMotion] {
         self.lane_stage = Some(definite);
         &mut self.plant.snapshot.tips

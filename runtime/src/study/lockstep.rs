@@ -785,9 +785,9 @@ where
 {
     /// Writes each lane of the lane stage into its run's snapshot, one lane
     /// after the other: what the run reads at its stage (the tips' motion,
-    /// J eta and the tips in inertial space evaluated on lanes; C where its
-    /// controller evaluates; M, the Jacobians and the base-frame tip poses
-    /// only where [`Simulation::reads_matrices`]; not the factors, which
+    /// J eta and the tips in inertial space evaluated on lanes; M, C, the
+    /// Jacobians and the base-frame tip poses only where
+    /// [`Simulation::reads_matrices`]; not the factors, which
     /// only the lane solve reads, but whether M is positive definite).
     fn scatter(&mut self) {
         let lanes = self.out.as_ref().expect("gathered");
@@ -807,7 +807,6 @@ where
             let Some(lane) = lane else { continue };
             let sim = lane.run.simulation_mut();
             let reads = sim.reads_matrices();
-            let control = sim.stage_controller().is_some();
             let tips = sim.set_lane_stage(definite[i]);
             for ((dst, tip), twist) in tips.iter_mut().zip(&self.tips).zip(self.twists.chunks_exact(6)) {
                 read_tip(tip, twist, i, dst);
@@ -823,8 +822,6 @@ where
                     read_lane(l.rotation.as_flattened(), i, dst.rotation.as_flattened_mut());
                     read_lane(&l.origin, i, &mut dst.origin);
                 }
-            }
-            if reads || control {
                 read_lane(&lanes.c, i, out.c.as_mut_slice());
             }
         }
