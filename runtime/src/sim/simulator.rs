@@ -604,7 +604,9 @@ impl Simulation {
     }
 
     /// q and eta of the stage being evaluated (after
-    /// [`begin_stage`](Self::begin_stage)).
+    /// [`begin_stage`](Self::begin_stage)); not while a caller integrates
+    /// the robot's states ([`set_robot_outside`](Self::set_robot_outside)),
+    /// which holds them.
     pub fn stage_point(&self) -> (&[f64], &[f64]) {
         let state = StateView::new(self.plant.layout, self.rk4.point(self.stage, &self.y));
         (state.q(), state.eta())
@@ -664,7 +666,9 @@ impl Simulation {
     /// solves itself replaces by eta' = M^-1 f before
     /// [`finish_stage`](Self::finish_stage); at a stage in lockstep
     /// ([`set_lane_stage`](Self::set_lane_stage)) without C and J^T w,
-    /// which the caller subtracts and adds.
+    /// which the caller subtracts and adds. A caller that integrates the
+    /// robot's states ([`set_robot_outside`](Self::set_robot_outside))
+    /// keeps eta' for their rates and need not write it back.
     pub fn stage_force(&mut self) -> &mut [f64] {
         &mut self.plant.force
     }

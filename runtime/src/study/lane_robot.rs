@@ -26,6 +26,8 @@ where
     /// The stage of each lane's point, and its step (s).
     stage: [usize; N],
     step: [f64; N],
+    /// One lane's eta, handed to its run.
+    lane_eta: Vec<f64>,
 }
 
 impl<const N: usize> Default for LaneRobot<N>
@@ -40,6 +42,7 @@ where
             point: Vec::new(),
             stage: [0; N],
             step: [0.0; N],
+            lane_eta: Vec::new(),
         }
     }
 }
@@ -141,11 +144,15 @@ where
         self.point[StateLayout::QUAT].try_into().expect("4 entries")
     }
 
-    /// Lane `i`'s base pose (r0, the quaternion) and eta at its stage point.
-    pub(super) fn read_point(&self, i: usize, r0: &mut [f64; 3], quat: &mut [f64; 4], eta: &mut [f64]) {
-        read_lane(&self.point[StateLayout::R0], i, r0);
-        read_lane(&self.point[StateLayout::QUAT], i, quat);
-        read_lane(self.eta(), i, eta);
+    /// Hands lane `i`'s base pose (r0, the quaternion) and eta at its
+    /// stage point to `sim` ([`Simulation::begin_robot_point`]).
+    pub(super) fn hand_point(&mut self, i: usize, sim: &mut Simulation) {
+        let (mut r0, mut quat) = ([0.0; 3], [0.0; 4]);
+        read_lane(&self.point[StateLayout::R0], i, &mut r0);
+        read_lane(&self.point[StateLayout::QUAT], i, &mut quat);
+        self.lane_eta.resize(self.layout.n + 6, 0.0);
+        read_lane(&self.point[self.layout.eta()], i, &mut self.lane_eta);
+        sim.begin_robot_point(&r0, &quat, &self.lane_eta);
     }
 
     /// The robot's rates at every lane's stage point from eta' and the

@@ -15,14 +15,18 @@
 //! of a run whose sinks read no M ([`Simulation::set_sample_matrices`]),
 //! the momentum's M eta rows come from lanes as well, so that M and the
 //! Jacobians are copied into a run only where its own code reads them.
-//! Everything else of a run (environment, the task of the controller,
-//! jets, sensors, loads, the RK4 arithmetic, events, the watchdog) runs
+//! The robot's RK4 states (r0, the quaternion, q, eta, the impulse) are
+//! integrated on lanes too ([`LaneRobot`]): the stage points, the robot's
+//! rates and each step's update, a run's base pose and eta handed to it
+//! only at the stages that read them ([`Simulation::reads_base_point`]).
+//! Everything else of a run (environment and its states, the task of the
+//! controller, jets, sensors, loads, events, the watchdog) runs
 //! per lane in scalar code, the code of a run alone
 //! ([`Simulation::begin_stage`], [`Simulation::end_stage`]). As lane i of
 //! the lane stage is bit for bit the scalar stage on lane i, and the maps,
-//! the reduction and the tail are the scalar ones ([`tip_map`],
-//! [`Reduction`], [`tail`]) over lanes, every row is bit-identical to the
-//! scalar path's.
+//! the rates, the reduction and the tail are the scalar ones ([`tip_map`],
+//! [`rates`], [`Reduction`], [`tail`]) over lanes, every row is
+//! bit-identical to the scalar path's.
 //!
 //! A run's wall time, for its watchdog, is its thread's over N
 //! ([`Simulation::share_wall_clock`]), so that a wall-time limit means
@@ -342,8 +346,6 @@ where
     lanes: [Option<Lane<'a>>; N],
     /// The robot's states of every lane, integrated on lanes.
     robot: LaneRobot<N>,
-    /// One lane's stage point: r0, the quaternion, eta.
-    point: ([f64; 3], [f64; 4], Vec<f64>),
     /// The lane stage's outputs.
     out: Option<LaneStage<N>>,
     /// The gathered generalised forces, solved in place.
@@ -379,7 +381,6 @@ where
             kernels,
             lanes: std::array::from_fn(|_| None),
             robot: LaneRobot::default(),
-            point: ([0.0; 3], [0.0; 4], Vec::new()),
             out: None,
             force: Vec::new(),
             wrenches: Vec::new(),
@@ -419,12 +420,9 @@ where
 
     /// Puts `runs` (handed over) into empty lanes.
     fn place(&mut self, runs: Vec<Lane<'a>>) {
-        let mut free = (0..N)
-            .filter(|&i| self.lanes[i].is_none())
-            .collect::<Vec<_>>()
-            .into_iter();
         for mut run in runs {
-            let i = free.next().expect("no more runs than empty lanes");
+            let i = self.lanes.iter().position(Option::is_none);
+            let i = i.expect("no more runs than empty lanes");
             self.robot.load(i, run.run.simulation_mut());
             self.lanes[i] = Some(run);
         }
@@ -482,9 +480,11 @@ where
         }
     }
 
-    /// One stage of every lane: each begins its stage, one lane stage call
-    /// evaluates the dynamics of all, each computes its generalised force,
-    /// one lane solve gives the accelerations of all, each ends its stage.
+    /// One stage of every lane: each begins its stage, the stage points
+    /// are formed on lanes, one lane stage call evaluates the dynamics of
+    /// all, each computes its generalised force, one lane solve gives the
+    /// accelerations of all and the robot's rates follow on lanes, each
+    /// ends its stage, and the lanes at a step's end update their states.
     fn round(&mut self) {
         self.each_lane(|run| run.simulation_mut().begin_stage().map(|()| Progress::Running));
         if !self.begin_points() {
@@ -690,7 +690,8 @@ where
 
     /// eta' = M^-1 (f - C + J^T w) of every lane with a run: C and the tip
     /// loads' J^T w on lanes, then one lane solve with the lane stage's
-    /// factors.
+    /// factors; then the robot's rates (with the impulse's from f's base
+    /// part, Fb + F_env, and the tip loads) into each lane's stage rate.
     fn solve(&mut self) {
         for (i, lane) in self.lanes.iter_mut().enumerate() {
             if let Some(lane) = lane {
@@ -758,7 +759,6 @@ where
             self.joints = model.arms.iter().map(|a| a.joints.clone()).collect();
             self.twists = vec![Lanes::splat(0.0); 6 * model.arms.len()];
             self.tip_bias = vec![[Lanes::splat(0.0); 6]; model.arms.len()];
-            self.point.2 = vec![0.0; model.nv()];
         }
         for i in 0..N {
             let Some(lane) = self.lanes[i].as_mut() else {
@@ -767,9 +767,7 @@ where
             };
             let sim = lane.run.simulation_mut();
             if sim.reads_base_point() {
-                let (r0, quat, eta) = &mut self.point;
-                self.robot.read_point(i, r0, quat, eta);
-                sim.begin_robot_point(r0, quat, eta);
+                self.robot.hand_point(i, sim);
             }
         }
         self.base_pose[..3].copy_from_slice(&self.robot.r0());
