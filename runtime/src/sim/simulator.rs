@@ -331,8 +331,6 @@ pub struct RobotStates<'a> {
     pub y: &'a mut [f64],
     /// k1..k4 of the same entries.
     pub rates: [&'a mut [f64]; 4],
-    /// The stage evaluated next (0..4).
-    pub stage: usize,
 }
 
 /// A run in progress.
@@ -824,9 +822,9 @@ impl Simulation {
     }
 
     /// The robot's states (y up to the environment's) and their RK4 stage
-    /// rates k1..k4, and the stage evaluated next: what a caller that
-    /// integrates them reads when the run enters its lanes and writes
-    /// back when it leaves them.
+    /// rates k1..k4: what a caller that integrates them reads when the run
+    /// enters its lanes and writes back when it leaves them (the stage is
+    /// [`stage_index`](Self::stage_index)).
     pub fn robot_states(&mut self) -> RobotStates<'_> {
         let robot = 0..self.plant.layout.extra().start;
         let [k1, k2, k3, k4] = self.rk4.rates_mut();
@@ -838,7 +836,6 @@ impl Simulation {
                 &mut k3[robot.clone()],
                 &mut k4[robot],
             ],
-            stage: self.stage,
         }
     }
 
