@@ -82,12 +82,18 @@ pub fn impulse<'a, T: Real + 'a>(
     [lin[0], lin[1], lin[2], ang[0], ang[1], ang[2]]
 }
 
-/// `out` = y + a k.
+/// `out` = y + a k, an RK4 stage's state.
 #[inline(always)]
 pub fn axpy<T: Real>(out: &mut [T], y: &[T], a: T, k: &[T]) {
     for ((o, y), k) in out.iter_mut().zip(y).zip(k) {
-        *o = *y + a * *k;
+        *o = staged(*y, a, *k);
     }
+}
+
+/// One entry of [`axpy`]: y + a k.
+#[inline(always)]
+pub fn staged<T: Real>(y: T, a: T, k: T) -> T {
+    y + a * k
 }
 
 /// The RK4 update y += w (k1 + 2 (k2 + k3) + k4), w = h/6.

@@ -101,7 +101,7 @@ where
         for (k, &mask) in self.k.iter().zip(&masks[1..]) {
             if mask != 0 {
                 for ((p, y), k) in self.point.iter_mut().zip(&self.y).zip(k) {
-                    *p = Lanes::select(mask, *y + a * *k, *p);
+                    *p = Lanes::select(mask, rates::staged(*y, a, *k), *p);
                 }
             }
         }
