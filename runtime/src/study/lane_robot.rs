@@ -60,6 +60,7 @@ where
             let zeros = vec![Lanes::splat(0.0); self.layout.len()];
             (self.y, self.point) = (zeros.clone(), zeros.clone());
             self.k = std::array::from_fn(|_| zeros.clone());
+            self.lane_eta = vec![0.0; n + 6];
         }
         let states = sim.robot_states();
         write_lane(&mut self.y, i, states.y);
@@ -150,7 +151,6 @@ where
         let (mut r0, mut quat) = ([0.0; 3], [0.0; 4]);
         read_lane(&self.point[StateLayout::R0], i, &mut r0);
         read_lane(&self.point[StateLayout::QUAT], i, &mut quat);
-        self.lane_eta.resize(self.layout.n + 6, 0.0);
         read_lane(&self.point[self.layout.eta()], i, &mut self.lane_eta);
         sim.begin_robot_point(&r0, &quat, &self.lane_eta);
     }
