@@ -56,7 +56,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::target::{HandleMotion, TargetState};
+use super::rates::{self, ClosedHand, Gains, TargetPoint, Tip};
+use super::target::{Handle, HandleMotion};
 use crate::control::rotation::rotation_vector;
 use crate::snapshot::TipMotion;
 
@@ -196,25 +197,40 @@ impl HandState {
 }
 
 impl Contact {
+    /// [k_t, k_r, c_t, c_r].
+    pub fn gains(&self) -> Gains<f64> {
+        [
+            self.stiffness_force,
+            self.stiffness_torque,
+            self.damping_force,
+            self.damping_torque,
+        ]
+    }
+
     /// The wrench `[f; n]` on the tip of a hand holding `handle` with
-    /// `latch`, while the target is in state `target` (module docs).
-    pub fn wrench(&self, tip: &TipMotion, handle: &HandleMotion, latch: &Latch, target: &TargetState) -> [f64; 6] {
-        let grasp_position = handle.position + handle.rotation * latch.position;
-        let grasp_rotation = handle.rotation * latch.rotation;
-        let e_p = tip.position - grasp_position;
-        let e_r = rotation_vector(&(tip.rotation * grasp_rotation.transpose()));
-        let e_v = tip.velocity - target.point_velocity(&tip.position);
-        let e_w = tip.angular_velocity - handle.angular_velocity;
-        let f = -e_p * self.stiffness_force - e_v * self.damping_force;
-        let n = -e_r * self.stiffness_torque - e_w * self.damping_torque;
-        [f.x, f.y, f.z, n.x, n.y, n.z]
+    /// `latch`, while the target is at `target` (module docs;
+    /// [`rates::wrench`]).
+    pub fn wrench(&self, tip: &TipMotion, handle: &Handle, latch: &Latch, target: &TargetPoint<f64>) -> [f64; 6] {
+        let hand = ClosedHand {
+            handle_position: &handle.position.data.0[0],
+            handle_rotation: &handle.rotation.data.0,
+            latch_position: &latch.position.data.0[0],
+            latch_rotation: &latch.rotation.data.0,
+        };
+        let tip = Tip {
+            position: &tip.position.data.0[0],
+            rotation: &tip.rotation.data.0,
+            velocity: &tip.velocity.data.0[0],
+            angular_velocity: &tip.angular_velocity.data.0[0],
+        };
+        rates::wrench(target, &hand, &self.gains(), &tip)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::capture::target::Handle;
+    use crate::capture::target::TargetState;
     use nalgebra::{Rotation3, UnitQuaternion, Vector6};
 
     fn target() -> TargetState {
@@ -269,16 +285,19 @@ mod tests {
             panic!("closed")
         };
         tip.velocity = s.point_velocity(&tip.position);
+        let mut states = [0.0; 13];
+        s.write(&mut states);
+        let point = TargetPoint::read(&states);
         let c = Contact {
             stiffness_force: 1e4,
             stiffness_torque: 200.0,
             damping_force: 100.0,
             damping_torque: 2.0,
         };
-        let w = c.wrench(&tip, &m, &latch, &s);
+        let w = c.wrench(&tip, &handle, &latch, &point);
         assert!(w.iter().all(|x| x.abs() < 1e-12), "{w:?}");
         tip.position.x += 1e-3;
-        let w = c.wrench(&tip, &m, &latch, &s);
+        let w = c.wrench(&tip, &handle, &latch, &point);
         assert!((w[0] + 10.0).abs() < 1e-9, "{w:?}");
     }
 }

@@ -13,6 +13,8 @@
 //! - [`sequence`]: all of it as a simulator [`Environment`](crate::sim::Environment)
 //!   with the supervisor hook that moves, then freezes, the impedance
 //!   references and switches to the post-grasp impedance;
+//! - [`rates`]: the contact wrenches and the target's rates at a stage,
+//!   written once over `f64` and lanes (a study evaluates its lanes' at once);
 //! - [`metrics`]: the per-run metrics and `summary.json`;
 //! - [`spec`]: the scenario sections `target`, `grasp`, `sensors`.
 //!
@@ -173,6 +175,7 @@
 
 pub mod grasp;
 pub mod metrics;
+pub mod rates;
 pub mod sensor;
 pub mod sequence;
 pub mod spec;

@@ -11,6 +11,7 @@
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use super::grasp::{Contact, Envelope, HandState, HandleDeviation};
+use super::rates::{self, Resultant, TargetPoint};
 use super::sensor::ForceSensors;
 use super::spec::{CaptureSpec, TargetSpec};
 use super::target::{self, Handle, HandleMotion, TargetBody, TargetState};
@@ -161,40 +162,35 @@ impl CaptureWorld {
         self.success_rate
     }
 
-    /// The contact wrenches of the closed hands into `loads.tips`; returns
-    /// the resultant on the target (force, moment about its centre of mass)
-    /// and the contact impulse rates on the robot.
+    /// The contact wrenches of the closed hands at the target's 13 stage
+    /// `states` into `loads.tips` (a hand due to close closes first, at a
+    /// step's start); returns the target and the contact's resultant.
     fn contact_wrenches(
         &mut self,
         at: StageTime,
-        s: &TargetState,
+        states: &[f64],
         robot: &crate::snapshot::Snapshot,
         loads: &mut ExternalLoads,
-    ) -> (Vector3<f64>, Vector3<f64>, [f64; 6]) {
-        let (mut force, mut torque, mut impulse) = (Vector3::zeros(), Vector3::zeros(), [0.0; 6]);
+    ) -> (TargetPoint<f64>, Resultant<f64>) {
+        let s = TargetPoint::read(states);
+        let mut resultant = Resultant::zero();
         for (a, hand) in self.hands.iter_mut().enumerate() {
             if matches!(hand, HandState::Open { .. }) {
                 continue; // neither closes nor touches: its handle's motion is not needed
             }
-            let (tip, handle) = (&robot.tips[a], self.handles[a].motion(s));
-            if at.t == at.step_start {
+            let tip = &robot.tips[a];
+            if at.t == at.step_start && matches!(hand, HandState::Closing { .. }) {
+                let handle = self.handles[a].motion(&TargetState::read(states));
                 hand.close_if_due(at.step_start, tip, &handle);
             }
             let HandState::Closed { latch, .. } = hand else {
                 continue;
             };
-            let w = self.contact.wrench(tip, &handle, latch, s);
+            let w = self.contact.wrench(tip, &self.handles[a], latch, &s);
             loads.tips[a].iter_mut().zip(&w).for_each(|(l, w)| *l += w);
-            let (f, n) = (Vector3::new(w[0], w[1], w[2]), Vector3::new(w[3], w[4], w[5]));
-            force -= f;
-            torque -= (tip.position - s.position).cross(&f) + n;
-            let m = tip.position.cross(&f) + n;
-            for i in 0..3 {
-                impulse[i] += f[i];
-                impulse[3 + i] += m[i];
-            }
+            resultant.add(&s, &tip.position.data.0[0], &w);
         }
-        (force, torque, impulse)
+        (s, resultant)
     }
 
     /// At a sampling instant at `t`: the open hands' envelope and dwell.
@@ -243,10 +239,9 @@ impl Environment for CaptureWorld {
         rates: &mut [f64],
     ) {
         self.scheduled.evaluate(at, &[], robot, loads, &mut []);
-        let s = TargetState::read(&states[..target::STATES]);
-        let (force, torque, impulse) = self.contact_wrenches(at, &s, robot, loads);
-        self.body.rates(&s, &force, &torque, &mut rates[..target::STATES]);
-        rates[CONTACT_IMPULSE].copy_from_slice(&impulse);
+        let (s, r) = self.contact_wrenches(at, &states[..target::STATES], robot, loads);
+        rates::target_rates(&self.body.view(), &s, &r.force, &r.torque, &mut rates[..target::STATES]);
+        rates[CONTACT_IMPULSE].copy_from_slice(&r.impulse);
     }
 
     fn reads_robot_base(&self) -> bool {

@@ -36,6 +36,8 @@
 
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 
+use super::rates::Body;
+
 use crate::dynamics::momentum::Momentum;
 
 /// Number of target states.
@@ -101,18 +103,13 @@ impl TargetBody {
         })
     }
 
-    /// State rates for the resultant `force` and the `torque` about the
-    /// centre of mass (inertial components) into `rates` (13 values).
-    pub fn rates(&self, s: &TargetState, force: &Vector3<f64>, torque: &Vector3<f64>, rates: &mut [f64]) {
-        let w = s.angular_velocity_body;
-        let quat_dot = s.attitude.quaternion() * Quaternion::from_imag(w) * 0.5;
-        let torque_body = s.attitude.inverse_transform_vector(torque);
-        let w_dot = self.inertia_inv * (torque_body - w.cross(&(self.inertia * w)));
-        let v_dot = force / self.mass;
-        rates[0..3].copy_from_slice(s.velocity.as_slice());
-        rates[3..7].copy_from_slice(&[quat_dot.w, quat_dot.i, quat_dot.j, quat_dot.k]);
-        rates[7..10].copy_from_slice(v_dot.as_slice());
-        rates[10..13].copy_from_slice(w_dot.as_slice());
+    /// The mass properties as [`rates::target_rates`] reads them.
+    pub fn view(&self) -> Body<'_, f64> {
+        Body {
+            mass: &self.mass,
+            inertia: &self.inertia.data.0,
+            inertia_inv: &self.inertia_inv.data.0,
+        }
     }
 
     /// Momentum, inertial components; angular about the inertial origin.
@@ -192,6 +189,7 @@ impl Handle {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::capture::rates::{TargetPoint, target_rates};
 
     fn body() -> TargetBody {
         let i = Matrix3::new(12.0, 0.3, 0.0, 0.3, 15.0, -0.2, 0.0, -0.2, 10.0);
@@ -222,8 +220,8 @@ mod tests {
             s.write(&mut y);
             let mut stage = y;
             for i in 0..4 {
-                let st = TargetState::read(&stage);
-                b.rates(&st, &Vector3::zeros(), &Vector3::zeros(), &mut k[i]);
+                let st = TargetPoint::read(&stage);
+                target_rates(&b.view(), &st, &[0.0; 3], &[0.0; 3], &mut k[i]);
                 let c = [0.5, 0.5, 1.0, 0.0][i] * h;
                 stage = std::array::from_fn(|j| y[j] + c * k[i][j]);
             }

@@ -44,6 +44,16 @@ pub trait Real:
 
     /// Lane `l` of `a` where bit `l` of `mask` is set, else of `b`.
     fn select(mask: u32, a: Self, b: Self) -> Self;
+
+    /// `a b + c`, fused iff the build's CPU has FMA
+    /// ([`spacearm_core::scalar::mul_add`]).
+    fn mul_add(a: Self, b: Self, c: Self) -> Self;
+
+    /// The value of lane `l`.
+    fn lane(self, l: usize) -> f64;
+
+    /// Sets lane `l` to `value`.
+    fn set_lane(&mut self, l: usize, value: f64);
 }
 
 impl Real for f64 {
@@ -72,6 +82,21 @@ impl Real for f64 {
     #[inline(always)]
     fn select(mask: u32, a: f64, b: f64) -> f64 {
         if mask & 1 == 1 { a } else { b }
+    }
+
+    #[inline(always)]
+    fn mul_add(a: f64, b: f64, c: f64) -> f64 {
+        spacearm_core::scalar::mul_add(a, b, c)
+    }
+
+    #[inline(always)]
+    fn lane(self, _: usize) -> f64 {
+        self
+    }
+
+    #[inline(always)]
+    fn set_lane(&mut self, _: usize, value: f64) {
+        *self = value;
     }
 }
 
@@ -104,6 +129,21 @@ where
     #[inline(always)]
     fn select(mask: u32, a: Self, b: Self) -> Self {
         Lanes::select(mask, a, b)
+    }
+
+    #[inline(always)]
+    fn mul_add(a: Self, b: Self, c: Self) -> Self {
+        Lanes::mul_add(a, b, c)
+    }
+
+    #[inline(always)]
+    fn lane(self, l: usize) -> f64 {
+        Lanes::lane(self, l)
+    }
+
+    #[inline(always)]
+    fn set_lane(&mut self, l: usize, value: f64) {
+        Lanes::set_lane(self, l, value);
     }
 }
 

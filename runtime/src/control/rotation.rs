@@ -29,6 +29,9 @@
 //! axis near pi).
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+use spacearm_core::spatial::{Mat3, Vec3};
+
+use super::reduction::Real;
 
 /// The rotation vector (axis times angle, angle in [0, pi]) of a rotation matrix.
 ///
@@ -36,16 +39,29 @@ use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 /// directly: with a = vee(R - R^T) = 4 w v and b = 1 + tr R = 4 w^2, v/w = a/b
 /// and phi = 2 atan(|v|/w)/(|v|/w) v/w, without a square root, a normalisation or libm.
 pub fn rotation_vector(r: &Matrix3<f64>) -> Vector3<f64> {
-    let a = Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]);
-    let b = 1.0 + r.trace();
-    let a2 = a.norm_squared();
-    if b > 0.0 && a2 <= (ATAN_SERIES_BELOW * b).powi(2) {
-        let inv_b = 1.0 / b;
-        return a * (2.0 * inv_b * atan_ratio(a2 * inv_b * inv_b));
+    Vector3::from(rotation_vector_of(&r.data.0))
+}
+
+/// [`rotation_vector`] of a column-major matrix, over any [`Real`]: the
+/// series on every lane, and the quaternion's route on the lanes beyond it.
+pub fn rotation_vector_of<T: Real>(r: &Mat3<T>) -> Vec3<T> {
+    let a = [r[1][2] - r[2][1], r[2][0] - r[0][2], r[0][1] - r[1][0]];
+    let b = T::splat(1.0) + (T::splat(0.0) + r[0][0] + r[1][1] + r[2][2]);
+    let a2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+    let inv_b = T::splat(1.0) / b;
+    let scale = T::splat(2.0) * inv_b * atan_ratio(a2 * inv_b * inv_b);
+    let mut phi = a.map(|x| x * scale);
+    for l in 0..T::LANES {
+        let (b, a2) = (b.lane(l), a2.lane(l));
+        let limit = ATAN_SERIES_BELOW * b;
+        if !(b > 0.0 && a2 <= limit * limit) {
+            let m = Matrix3::from_fn(|i, j| r[j][i].lane(l));
+            let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m));
+            let v = quaternion_rotation_vector(&q);
+            (0..3).for_each(|i| phi[i].set_lane(l, v[i]));
+        }
     }
-    quaternion_rotation_vector(&UnitQuaternion::from_rotation_matrix(
-        &Rotation3::from_matrix_unchecked(*r),
-    ))
+    phi
 }
 
 /// The rotation vector of a unit quaternion.
@@ -68,14 +84,14 @@ const ATAN_SERIES_BELOW: f64 = 0.125;
 /// alternating series sum (-y)^j/(2j+1) to j = 8, whose first omitted term,
 /// x^18/19, is below 3e-18; evaluated by Estrin's scheme (a dependency
 /// chain of five multiply-adds instead of Horner's nine).
-fn atan_ratio(y: f64) -> f64 {
-    let c = |j: i32| (-1f64).powi(j) / f64::from(2 * j + 1);
-    let (y2, fma) = (y * y, spacearm_core::scalar::mul_add);
+fn atan_ratio<T: Real>(y: T) -> T {
+    let c = |j: i32| T::splat((-1f64).powi(j) / f64::from(2 * j + 1));
+    let y2 = y * y;
     let y4 = y2 * y2;
-    let pair = |j: i32| fma(c(j + 1), y, c(j));
-    let low = fma(pair(2), y2, pair(0));
-    let high = fma(pair(6), y2, pair(4));
-    fma(fma(c(8), y4, high), y4, low)
+    let pair = |j: i32| T::mul_add(c(j + 1), y, c(j));
+    let low = T::mul_add(pair(2), y2, pair(0));
+    let high = T::mul_add(pair(6), y2, pair(4));
+    T::mul_add(T::mul_add(c(8), y4, high), y4, low)
 }
 
 /// Below this angle the Taylor series replace the closed forms.

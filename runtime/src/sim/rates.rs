@@ -1,10 +1,11 @@
 //! The robot's part of the state rate and of the RK4 update, written once
 //! over any [`Real`]: `f64` for a run alone ([`super::simulator`]) and
 //! [`Lanes<N>`](spacearm_core::lanes::Lanes) for runs in lockstep, whose
-//! robot states the study integrates on lanes. Both run the same
-//! operations in the same order as nalgebra's quaternion and 3 x 3
-//! products (no fused multiply-add), so every lane equals the scalar
-//! result bit for bit.
+//! robot states the study integrates on lanes; and the 3 x 3 and
+//! quaternion products they and the capture's rates
+//! ([`crate::capture::rates`]) are made of. All run the same operations in
+//! the same order as nalgebra's quaternion and 3 x 3 products (no fused
+//! multiply-add), so every lane equals the scalar result bit for bit.
 
 use spacearm_core::spatial::{Mat3, Vec3};
 
@@ -12,7 +13,7 @@ use crate::control::reduction::Real;
 
 /// a x b, as nalgebra's `cross`.
 #[inline(always)]
-fn cross<T: Real>(a: &Vec3<T>, b: &Vec3<T>) -> Vec3<T> {
+pub fn cross<T: Real>(a: &Vec3<T>, b: &Vec3<T>) -> Vec3<T> {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -23,8 +24,56 @@ fn cross<T: Real>(a: &Vec3<T>, b: &Vec3<T>) -> Vec3<T> {
 /// R x for R column-major, each sum over the columns in order (as
 /// nalgebra's `Matrix3 * Vector3`).
 #[inline(always)]
-fn rotate<T: Real>(r: &Mat3<T>, x: &Vec3<T>) -> Vec3<T> {
+pub fn rotate<T: Real>(r: &Mat3<T>, x: &Vec3<T>) -> Vec3<T> {
     std::array::from_fn(|i| r[0][i] * x[0] + r[1][i] * x[1] + r[2][i] * x[2])
+}
+
+/// A B for A, B column-major, as nalgebra's `Matrix3 * Matrix3` (each
+/// column A b_j, as [`rotate`]).
+#[inline(always)]
+pub fn product<T: Real>(a: &Mat3<T>, b: &Mat3<T>) -> Mat3<T> {
+    b.map(|column| rotate(a, &column))
+}
+
+/// A^T, column-major.
+#[inline(always)]
+pub fn transposed<T: Real>(a: &Mat3<T>) -> Mat3<T> {
+    std::array::from_fn(|j| std::array::from_fn(|i| a[i][j]))
+}
+
+/// The vector x rotated by the quaternion [w, u] (`quat` = [w, x, y, z]),
+/// as nalgebra's `UnitQuaternion * Vector3`: t = 2 u x v, v + w t + u x t
+/// (summed as w t + u x t + v).
+#[inline(always)]
+pub fn quaternion_rotate<T: Real>(quat: &[T; 4], v: &Vec3<T>) -> Vec3<T> {
+    let (w, u) = (quat[0], [quat[1], quat[2], quat[3]]);
+    let two = T::splat(2.0);
+    let t = cross(&u, v).map(|x| x * two);
+    let ut = cross(&u, &t);
+    std::array::from_fn(|i| t[i] * w + ut[i] + v[i])
+}
+
+/// The conjugate [w, -u] of the quaternion [w, u]: the inverse rotation of
+/// a unit quaternion (nalgebra's `inverse_transform_vector` rotates by it).
+#[inline(always)]
+pub fn conjugate<T: Real>(quat: &[T; 4]) -> [T; 4] {
+    [quat[0], -quat[1], -quat[2], -quat[3]]
+}
+
+/// 1/2 quat (0, w), nalgebra's quaternion product (its right factor's
+/// w = 0), then the half: the rate of a quaternion [w, x, y, z] turning at
+/// the body-frame angular velocity w.
+#[inline(always)]
+pub fn half_product<T: Real>(quat: &[T; 4], w: &Vec3<T>) -> [T; 4] {
+    let (s, r) = ([quat[1], quat[2], quat[3], quat[0]], [w[0], w[1], w[2], T::splat(0.0)]);
+    let product = [
+        s[3] * r[3] - s[0] * r[0] - s[1] * r[1] - s[2] * r[2],
+        s[3] * r[0] + s[0] * r[3] + s[1] * r[2] - s[2] * r[1],
+        s[3] * r[1] - s[0] * r[2] + s[1] * r[3] + s[2] * r[0],
+        s[3] * r[2] + s[0] * r[1] - s[1] * r[0] + s[2] * r[3],
+    ];
+    let half = T::splat(0.5);
+    product.map(|x| x * half)
 }
 
 /// The base pose's rate from the quaternion `quat` = [w, x, y, z] (base ->
@@ -34,25 +83,9 @@ fn rotate<T: Real>(r: &Mat3<T>, x: &Vec3<T>) -> Vec3<T> {
 /// product, then the half).
 #[inline(always)]
 pub fn base_pose<T: Real>(quat: &[T; 4], eta_base: &[T; 6]) -> (Vec3<T>, [T; 4]) {
-    let (w, u) = (quat[0], [quat[1], quat[2], quat[3]]);
     let v0 = [eta_base[0], eta_base[1], eta_base[2]];
-    let two = T::splat(2.0);
-    let t = cross(&u, &v0).map(|x| x * two);
-    let ut = cross(&u, &t);
-    let r_dot = std::array::from_fn(|i| t[i] * w + ut[i] + v0[i]);
-    // quat (0, w0): nalgebra's product with the right factor's w = 0.
-    let (s, r) = (
-        [u[0], u[1], u[2], w],
-        [eta_base[3], eta_base[4], eta_base[5], T::splat(0.0)],
-    );
-    let product = [
-        s[3] * r[3] - s[0] * r[0] - s[1] * r[1] - s[2] * r[2],
-        s[3] * r[0] + s[0] * r[3] + s[1] * r[2] - s[2] * r[1],
-        s[3] * r[1] - s[0] * r[2] + s[1] * r[3] + s[2] * r[0],
-        s[3] * r[2] + s[0] * r[1] - s[1] * r[0] + s[2] * r[3],
-    ];
-    let half = T::splat(0.5);
-    (r_dot, product.map(|x| x * half))
+    let w0 = [eta_base[3], eta_base[4], eta_base[5]];
+    (quaternion_rotate(quat, &v0), half_product(quat, &w0))
 }
 
 /// The external impulse's rate (inertial; angular about the origin): the
@@ -116,9 +149,24 @@ pub fn advanced<T: Real>(y: T, w: T, k: [T; 4]) -> T {
 /// norm sqrt((x^2 + z^2) + (y^2 + w^2)), then the products of its entries.
 #[inline(always)]
 pub fn rotation<T: Real>(quat: &[T; 4]) -> Mat3<T> {
+    unit_rotation(&unit(quat))
+}
+
+/// The quaternion [w, x, y, z] as nalgebra's
+/// `UnitQuaternion::from_quaternion` makes it unit: over its norm
+/// sqrt((x^2 + z^2) + (y^2 + w^2)).
+#[inline(always)]
+pub fn unit<T: Real>(quat: &[T; 4]) -> [T; 4] {
     let [w, i, j, k] = *quat;
     let norm = (T::splat(0.0) + ((i * i + k * k) + (j * j + w * w))).sqrt();
-    let [w, i, j, k] = [w, i, j, k].map(|x| x / norm);
+    quat.map(|x| x / norm)
+}
+
+/// The rotation (column-major) of the unit quaternion [w, x, y, z], as
+/// nalgebra's `to_rotation_matrix`.
+#[inline(always)]
+pub fn unit_rotation<T: Real>(quat: &[T; 4]) -> Mat3<T> {
+    let [w, i, j, k] = *quat;
     let two = T::splat(2.0);
     let (ww, ii, jj, kk) = (w * w, i * i, j * j, k * k);
     let (ij, wk, wj) = (i * j * two, w * k * two, w * j * two);
