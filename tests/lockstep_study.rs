@@ -185,6 +185,37 @@ study:
     assert_scalar_rows_at_4_and_8_lanes(dir, &file, &common);
 }
 
+/// Captures whose hands close (at different times on different lanes)
+/// hold the target through the contact evaluated on lanes: their rows
+/// (time to grasp, peak contact wrenches, the target's final rate) are the
+/// scalar path's.
+#[test]
+fn captures_whose_hands_close_on_lanes_give_the_scalar_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let dir = dir.path();
+    let parameters = "duration: 1.2
+study:
+  parameters:
+    target.spin_rate_deg_s: {uniform: {min: 2.0, max: 6.0}}
+    target.velocity[0]: [0.0, 0.01, -0.01]
+";
+    let file = capture_study_file(dir, "lockstep_grasp", parameters);
+    let common = ["--runs", "6", "--seed", "2"];
+    let rows = scalar_rows(dir, &file, &common);
+    let header: Vec<&str> = rows.lines().next().unwrap().split(',').collect();
+    let grasp = header.iter().position(|c| *c == "time_to_grasp_s");
+    let grasp = grasp.expect("a time_to_grasp_s column");
+    let times: Vec<&str> = rows.lines().skip(1).map(|r| r.split(',').nth(grasp).unwrap()).collect();
+    let grasped = times.iter().filter(|t| !t.is_empty()).count();
+    assert!(grasped >= 4, "fewer than four runs grasped the target:\n{rows}");
+    let distinct: std::collections::BTreeSet<_> = times.iter().collect();
+    assert!(
+        distinct.len() >= 3,
+        "the hands closed at the same time in every run:\n{rows}"
+    );
+    assert_scalar_rows_at_4_and_8_lanes(dir, &file, &common);
+}
+
 /// A study named `name` that extends `scenarios/capture.yaml` with `rest`.
 fn capture_study_file(dir: &Path, name: &str, rest: &str) -> String {
     let base = common::workspace().join("scenarios/capture.yaml");

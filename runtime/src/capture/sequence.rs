@@ -10,7 +10,7 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
-use super::grasp::{Contact, Envelope, HandState, HandleDeviation};
+use super::grasp::{Contact, Envelope, HandState, HandleDeviation, Latch};
 use super::rates::{self, Resultant, TargetPoint};
 use super::sensor::ForceSensors;
 use super::spec::{CaptureSpec, TargetSpec};
@@ -155,6 +155,28 @@ impl CaptureWorld {
             Phase::Holding { since } => Some(since),
             Phase::Tracking => None,
         }
+    }
+
+    /// The grasp's contact model.
+    pub fn contact(&self) -> &Contact {
+        &self.contact
+    }
+
+    /// Arm `arm`'s handle and latch if its hand is closed.
+    pub fn closed_hand(&self, arm: usize) -> Option<(&Handle, &Latch)> {
+        match &self.hands[arm] {
+            HandState::Closed { latch, .. } => Some((&self.handles[arm], latch)),
+            _ => None,
+        }
+    }
+
+    /// Whether a stage's evaluation is [`rates`] of the closed hands
+    /// ([`closed_hand`](Self::closed_hand)) alone, which a caller in
+    /// lockstep may then evaluate itself: no scheduled loads, and no hand
+    /// about to close (at a step's start, `at_step_start`).
+    pub fn contact_alone(&self, at_step_start: bool) -> bool {
+        let closing = |h: &HandState| matches!(h, HandState::Closing { .. });
+        self.scheduled.loads.is_empty() && !(at_step_start && self.hands.iter().any(closing))
     }
 
     /// The success threshold on the target's final rate, rad/s.

@@ -150,6 +150,9 @@ struct Plant {
     /// The snapshot's Jdot eta was supplied for this stage's controller
     /// evaluation ([`Simulation::supply_tip_bias`]).
     tip_bias_supplied: bool,
+    /// The environment's loads and rates were supplied for this stage
+    /// ([`Simulation::supply_environment`]).
+    environment_supplied: bool,
     /// Start of the current step.
     step_start: f64,
 }
@@ -283,14 +286,16 @@ impl Plant {
     ) -> Result<(), SimError> {
         let layout = self.layout;
         let state = StateView::new(layout, y);
-        self.loads.clear();
         let at = StageTime {
             t,
             step_start: self.step_start,
         };
-        let env_rates = &mut dy[layout.extra()];
-        self.environment
-            .evaluate(at, state.extra(), &self.snapshot, &mut self.loads, env_rates);
+        if !std::mem::take(&mut self.environment_supplied) {
+            self.loads.clear();
+            let env_rates = &mut dy[layout.extra()];
+            self.environment
+                .evaluate(at, state.extra(), &self.snapshot, &mut self.loads, env_rates);
+        }
         if self.control_now {
             let q = (!robot_outside).then(|| state.q());
             self.control(at, q, state.extra())?;
@@ -427,6 +432,7 @@ impl Simulation {
             force: vec![0.0; n + 6],
             control_now: false,
             tip_bias_supplied: false,
+            environment_supplied: false,
             sampling: false,
             control_period: match rate {
                 ControlRate::Continuous => timing.step,
@@ -860,6 +866,33 @@ impl Simulation {
     pub fn begin_robot_point(&mut self, r0: &[f64; 3], quat: &[f64; 4], eta: &[f64]) {
         let attitude = UnitQuaternion::from_quaternion(Quaternion::new(quat[0], quat[1], quat[2], quat[3]));
         self.plant.snapshot.begin_update(&Vector3::from(*r0), &attitude, eta);
+    }
+
+    /// The run's environment (for a caller in lockstep that evaluates it:
+    /// [`supply_environment`](Self::supply_environment)).
+    pub fn environment(&self) -> &dyn Environment {
+        &*self.plant.environment
+    }
+
+    /// The environment's states at the stage being evaluated (after
+    /// [`begin_stage`](Self::begin_stage)).
+    pub fn environment_point(&self) -> &[f64] {
+        &self.rk4.point(self.stage, &self.y)[self.plant.layout.extra()]
+    }
+
+    /// Where a caller in lockstep writes the environment's evaluation of
+    /// the stage being evaluated, in place of [`Environment::evaluate`]
+    /// (it must be that evaluation, at
+    /// [`environment_point`](Self::environment_point), with no load on the
+    /// base or the joints), before [`end_stage_force`](Self::end_stage_force):
+    /// the loads on the tips (cleared, as every load) and the rates of the
+    /// environment's states.
+    pub fn supply_environment(&mut self) -> (&mut [[f64; 6]], &mut [f64]) {
+        let plant = &mut self.plant;
+        plant.environment_supplied = true;
+        plant.loads.clear();
+        let (_, rate) = self.rk4.stage(self.stage, &self.y);
+        (&mut plant.loads.tips, &mut rate[plant.layout.extra()])
     }
 
     /// The joint controller that evaluates at the stage being prepared

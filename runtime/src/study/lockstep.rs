@@ -54,6 +54,7 @@ use spacearm_core::lanes::{LaneCount, LaneStage, Lanes, SupportedLaneCount, read
 use super::StudyError;
 use super::execute::OnFinished;
 use super::lane_robot::LaneRobot;
+use super::lane_world::LaneWorld;
 use super::outcome::{RunCapture, RunOutcome, checked, panic_failure, run_guarded};
 use super::spec::Study;
 use super::table::{Columns, Row};
@@ -346,6 +347,8 @@ where
     lanes: [Option<Lane<'a>>; N],
     /// The robot's states of every lane, integrated on lanes.
     robot: LaneRobot<N>,
+    /// The capture worlds of the lanes, evaluated on lanes.
+    world: LaneWorld<N>,
     /// The lane stage's outputs.
     out: Option<LaneStage<N>>,
     /// The gathered generalised forces, solved in place.
@@ -381,6 +384,7 @@ where
             kernels,
             lanes: std::array::from_fn(|_| None),
             robot: LaneRobot::default(),
+            world: LaneWorld::default(),
             out: None,
             force: Vec::new(),
             wrenches: Vec::new(),
@@ -424,6 +428,7 @@ where
             let i = self.lanes.iter().position(Option::is_none);
             let i = i.expect("no more runs than empty lanes");
             self.robot.load(i, run.run.simulation_mut());
+            self.world.forget(i);
             self.lanes[i] = Some(run);
         }
     }
@@ -440,6 +445,7 @@ where
         for (i, lane) in self.lanes.iter_mut().enumerate() {
             if let Some(lane) = lane {
                 self.robot.load(i, lane.run.simulation_mut());
+                self.world.forget(i);
             }
         }
     }
@@ -474,6 +480,7 @@ where
                     let sim = lane.run.simulation_mut();
                     sim.share_wall_clock(N);
                     self.robot.load(i, sim);
+                    self.world.forget(i);
                     lane
                 });
             }
@@ -502,7 +509,10 @@ where
             return self.end_all(&*payload);
         }
         self.scatter();
-        if let Err(payload) = catch_unwind(AssertUnwindSafe(|| self.supply_tip_bias())) {
+        if let Err(payload) = catch_unwind(AssertUnwindSafe(|| {
+            self.supply_tip_bias();
+            self.supply_worlds();
+        })) {
             return self.end_all(&*payload);
         }
         self.each_lane(|run| run.simulation_mut().end_stage_force().map(|()| Progress::Running));
@@ -629,6 +639,27 @@ where
                 for (d, s) in dst.iter_mut().zip(&self.tip_bias) {
                     *d = s.map(|v| v.lane(i));
                 }
+            }
+        }
+    }
+
+    /// The capture world's stage of every lane whose world is the contact
+    /// of its closed hands alone, on lanes ([`LaneWorld`]), each lane's
+    /// handed to its run.
+    fn supply_worlds(&mut self) {
+        let mut due = 0;
+        for (i, lane) in self.lanes.iter().enumerate() {
+            if lane.as_ref().is_some_and(|l| self.world.take(i, l.run.simulation())) {
+                due |= 1 << i;
+            }
+        }
+        if due == 0 {
+            return;
+        }
+        self.world.evaluate(due, &self.tips);
+        for (i, lane) in self.lanes.iter_mut().enumerate() {
+            if let (true, Some(lane)) = (due & (1 << i) != 0, lane) {
+                self.world.supply(i, lane.run.simulation_mut());
             }
         }
     }

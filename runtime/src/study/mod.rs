@@ -31,6 +31,7 @@ pub mod document;
 mod error;
 pub mod execute;
 mod lane_robot;
+mod lane_world;
 pub mod lockstep;
 pub mod outcome;
 pub mod output;
