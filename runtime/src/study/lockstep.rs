@@ -19,9 +19,14 @@
 //! integrated on lanes too ([`LaneRobot`]): the stage points, the robot's
 //! rates and each step's update, a run's base pose and eta handed to it
 //! only at the stages that read them ([`Simulation::reads_base_point`]).
-//! Everything else of a run (environment and its states, the task of the
-//! controller, jets, sensors, loads, events, the watchdog) runs
-//! per lane in scalar code, the code of a run alone
+//! At a stage where a run's capture world is the contact of its closed
+//! hands alone, the contact wrenches, their resultant and the target's
+//! rates run on lanes as well ([`LaneWorld`], [`crate::capture::rates`]),
+//! handed to each run ([`Simulation::supply_environment`]).
+//! Everything else of a run (the integration of the environment's states,
+//! the hands' closing, scheduled loads, the task of the controller, jets,
+//! sensors, events, the watchdog) runs per lane in scalar code, the code
+//! of a run alone
 //! ([`Simulation::begin_stage`], [`Simulation::end_stage`]). As lane i of
 //! the lane stage is bit for bit the scalar stage on lane i, and the maps,
 //! the rates, the reduction and the tail are the scalar ones ([`tip_map`],
