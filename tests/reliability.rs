@@ -176,6 +176,27 @@ fn resuming_after_the_robot_changed_is_refused() {
     refused(&out, "holds another study (scenario and study digest");
 }
 
+/// A folder written by a spacearm whose runs drew other random numbers
+/// (before `random_streams`: the sensor noise by Box-Muller) is another
+/// study: a resume would mix two noise streams in one `runs.csv`.
+#[test]
+fn resuming_a_folder_of_other_random_streams_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    study_with_local_robot(dir, 0.01);
+    let args = ["monte-carlo", "study.yaml", "--runs", "2", "--seed", "2", "--out", "o"];
+    assert!(spacearm(&args, dir).status.success());
+    let meta = dir.join("o/study.json");
+    let text = std::fs::read_to_string(&meta).unwrap();
+    assert!(text.contains("\"random_streams\": 1,"), "{text}");
+    std::fs::write(&meta, text.replacen("\"random_streams\": 1,", "", 1)).unwrap();
+    let out = spacearm(&[&args[..], &["--resume"]].concat(), dir);
+    refused(
+        &out,
+        "holds another study (random streams 1, not 0: written by another version of spacearm",
+    );
+}
+
 #[test]
 fn merge_refuses_rows_that_are_not_the_study_s() {
     let tmp = tempfile::tempdir().unwrap();

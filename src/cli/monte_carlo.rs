@@ -12,7 +12,8 @@ use spacearm_runtime::study::output::{self, RUNS, STUDY, SUMMARY};
 use spacearm_runtime::study::retain::{self, History};
 use spacearm_runtime::study::scenario_runner::ScenarioRunner;
 use spacearm_runtime::study::{
-    self, Columns, LaneDynamics, LaneKernels, Lockstep, Row, RunCapture, Shard, Study, StudyError, StudyMeta, Summary,
+    self, Columns, LaneDynamics, LaneKernels, Lockstep, RANDOM_STREAMS, Row, RunCapture, Shard, Study, StudyError,
+    StudyMeta, Summary,
 };
 
 use super::CliError;
@@ -253,6 +254,7 @@ pub fn run_study(args: &Args, observer: &dyn Observer) -> Result<StudyRun, CliEr
         metrics: runner.metric_names(),
     };
     let meta = StudyMeta {
+        random_streams: RANDOM_STREAMS,
         scenario: args.scenario.display().to_string(),
         digest: study.digest.clone(),
         seed: args.seed,

@@ -52,7 +52,7 @@ pub use lockstep::{LaneDynamics, LaneKernels, Lockstep, execute_in_lanes};
 pub use outcome::{METRICS, RunCapture, RunOutcome};
 pub use sampling::SampledParameters;
 pub use spec::Study;
-pub use summary::{Shard, StudyMeta, Summary};
+pub use summary::{RANDOM_STREAMS, Shard, StudyMeta, Summary};
 pub use table::{Columns, Row};
 
 /// One run of a study file, ready for the scenario parser.

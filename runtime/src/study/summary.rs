@@ -65,10 +65,20 @@ impl fmt::Display for Shard {
     }
 }
 
+/// The version of the random streams a run draws from, in `study.json`:
+/// the same seed gives other numbers in another version, so a folder of
+/// another one is neither resumed nor merged. 1: the sensor noise by the
+/// ziggurat ([`crate::capture::sensor`]); 0, a folder written before the
+/// field: by Box-Muller.
+pub const RANDOM_STREAMS: u32 = 1;
+
 /// `study.json`: which study an output folder holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StudyMeta {
+    /// [`RANDOM_STREAMS`] of the spacearm that wrote the folder (0 if absent).
+    #[serde(default)]
+    pub random_streams: u32,
     /// The study file, as given to `monte-carlo` (used in replay commands).
     pub scenario: String,
     /// The study's digest ([`Study::digest`](super::Study::digest)).
@@ -99,7 +109,13 @@ impl StudyMeta {
     /// (the shard aside), if any.
     pub fn differs_from(&self, other: &StudyMeta) -> Option<String> {
         let d = |what: &str, a: &dyn fmt::Display, b: &dyn fmt::Display| Some(format!("{what} {a}, not {b}"));
-        if self.digest != other.digest {
+        if self.random_streams != other.random_streams {
+            let (a, b) = (self.random_streams, other.random_streams);
+            Some(format!(
+                "random streams {a}, not {b}: written by another version of spacearm, whose runs draw other \
+                 numbers (the sensor noise) from the same seed; run the study into a new --out folder"
+            ))
+        } else if self.digest != other.digest {
             d("scenario and study digest", &self.digest, &other.digest)
         } else if self.seed != other.seed {
             d("seed", &self.seed, &other.seed)
@@ -448,6 +464,7 @@ mod tests {
     #[test]
     fn replay_commands_quote_odd_paths() {
         let mut meta = StudyMeta {
+            random_streams: RANDOM_STREAMS,
             scenario: "scenarios/capture_study.yaml".into(),
             digest: String::new(),
             seed: 7,
@@ -467,5 +484,24 @@ mod tests {
             meta.replay(3),
             "spacearm simulate 'my study'\\''s.yaml' --run 3 --seed 7 --backend generic"
         );
+    }
+
+    /// A folder written before `random_streams` (its noise by Box-Muller)
+    /// reads as streams 0 and is another study: neither resumed nor merged.
+    #[test]
+    fn a_folder_of_other_random_streams_is_another_study() {
+        let old = r#"{"scenario": "s.yaml", "digest": "ab", "seed": 1, "runs": 4,
+                      "backend": "generated", "columns": ["run"]}"#;
+        let old: StudyMeta = serde_json::from_str(old).unwrap();
+        assert_eq!(old.random_streams, 0);
+        let now = StudyMeta {
+            random_streams: RANDOM_STREAMS,
+            ..old.clone()
+        };
+        let why = now.differs_from(&old).expect("differs");
+        assert!(why.starts_with("random streams 1, not 0"), "{why}");
+        assert_eq!(now.differs_from(&now.clone()), None);
+        let written = serde_json::to_string(&now).unwrap();
+        assert!(written.contains("\"random_streams\":1"), "{written}");
     }
 }

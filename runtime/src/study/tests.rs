@@ -55,6 +55,7 @@ fn meta(study: &Study, seed: u64, runs: usize, shard: Option<Shard>) -> StudyMet
         metrics: Fake.metric_names(),
     };
     StudyMeta {
+        random_streams: RANDOM_STREAMS,
         scenario: "fake.yaml".into(),
         digest: study.digest.clone(),
         seed,
