@@ -23,17 +23,23 @@
 //! (k x k, SPD). G, scaled by its trace, is reduced to a tridiagonal T by
 //! Householder reflections (Golub & Van Loan, *Matrix Computations*, 4th
 //! ed., 8.3.1; 4/3 k^3 flops). The smallest eigenvalue of T is the smallest
-//! root of det(T - mu I) = prod_i d_i(mu), with d_i the pivots of the
-//! L D L^T factorisation of T - mu I: d_1 = a_1 - mu,
-//! d_i = a_i - mu - b_{i-1}^2 / d_{i-1}. Newton's iteration on it,
+//! root of p_k(mu) = det(T - mu I), the last of the leading principal
+//! minors p_i of T - mu I: p_0 = 1, p_1 = a_1 - mu,
+//! p_i = (a_i - mu) p_{i-1} - b_{i-1}^2 p_{i-2} (their ratios are the
+//! pivots of the L D L^T factorisation, d_i = p_i / p_{i-1}). Newton's
+//! iteration on it,
 //!
 //! ```text
-//! mu <- mu - 1 / sum_i (d_i' / d_i) = mu + 1 / sum_j 1 / (lambda_j - mu),
+//! mu <- mu - p_k / p_k' = mu + 1 / sum_j 1 / (lambda_j - mu),
 //! ```
 //!
 //! started below lambda_1, increases monotonically to lambda_1 without
-//! overshooting (each step is at most lambda_1 - mu): all pivots stay
-//! positive, which is checked (Sturm). It converges quadratically to a
+//! overshooting (each step is at most lambda_1 - mu): all minors stay
+//! positive, which is checked (Sturm). The minors' recurrence has no
+//! division: its chain is one multiply-add per row, where the pivots' is
+//! a division (a fifth of the latency). With G scaled by its trace, the
+//! minors are products of k pivots in (0, 1], far from underflow for the
+//! tasks here (k <= 24: 1e-7^24 at a condition number of 3,000). It converges quadratically to a
 //! simple eigenvalue, and still converges (linearly, halving the distance)
 //! when the two smallest nearly coincide, the case of mirrored arms that
 //! slowed inverse iteration. The start is the Weyl bound above, squared, so
@@ -368,36 +374,37 @@ fn reflect(nb: impl Size, k: impl Size, j: usize, g: &mut [Block], v: &mut [Bloc
 
 /// The smallest eigenvalue of the symmetric tridiagonal matrix (`diag`,
 /// squared off-diagonal `off2`) by Newton's iteration from `start`, which
-/// must lie below it; `None` if it does not (a pivot of T - start I is not
-/// positive).
+/// must lie below it; `None` if it does not (a leading minor of
+/// T - start I is not positive).
 fn newton_smallest(diag: &[f64], off2: &[f64], start: f64) -> Option<f64> {
     let mut mu = start;
     for iteration in 0..MAX_NEWTON {
-        // Pivots d_i of T - mu I and their derivatives; s = sum d_i'/d_i.
-        // One division per pivot: r = 1/d_(i-1) serves all three uses.
-        let (mut r, mut dd, mut s) = (1.0, 0.0, 0.0);
+        // The leading minors p_i of T - mu I and their derivatives p_i'
+        // (p_{i-1}, p_{i-2} and theirs carried along), and the first minor
+        // that is not positive, if any.
+        let (mut p, mut p_prev, mut dp, mut dp_prev) = (1.0, 0.0, 0.0, 0.0);
+        let mut first_bad = None;
         for (i, &a) in diag.iter().enumerate() {
             let e = if i == 0 { 0.0 } else { off2[i - 1] };
-            let (dn, ddn) = if e == 0.0 {
-                (a - mu, -1.0)
-            } else {
-                let er = e * r;
-                (a - mu - er, -1.0 + er * dd * r)
-            };
-            if dn <= 0.0 {
-                // mu is at or above an eigenvalue: the start was not below
-                // it (exactly singular if the start is 0), or the last step
-                // rounded onto it (converged).
-                return if iteration > 0 {
-                    Some(mu)
-                } else {
-                    (mu == 0.0 && dn == 0.0).then_some(0.0)
-                };
+            let shifted = a - mu;
+            let next = shifted * p - e * p_prev;
+            let dnext = shifted * dp - (p + e * dp_prev);
+            (p_prev, p, dp_prev, dp) = (p, next, dp, dnext);
+            if first_bad.is_none() && (p <= 0.0 || p.is_nan()) {
+                first_bad = Some(p);
             }
-            (r, dd) = (1.0 / dn, ddn);
-            s += dd * r;
         }
-        let step = -1.0 / s;
+        if let Some(bad) = first_bad {
+            // mu is at or above an eigenvalue: the start was not below it
+            // (exactly singular if the start is 0 and a minor is 0), or the
+            // last step rounded onto it (converged).
+            return if iteration > 0 {
+                Some(mu)
+            } else {
+                (mu == 0.0 && bad == 0.0).then_some(0.0)
+            };
+        }
+        let step = -p / dp;
         mu += step;
         if step <= 4.0 * f64::EPSILON * mu {
             break;
@@ -442,7 +449,9 @@ mod tests {
     /// conditioned (a bound near 1e-14) to condition numbers of thousands
     /// (near 1e-8). Over 3,000 random 12 x 12 matrices the error stayed
     /// below 0.9 of eps (sigma_max/sigma_min)^2 (and below 0.75 of it with
-    /// the lower-triangle reduction this one replaced).
+    /// the lower-triangle reduction this one replaced); over 3,000 others
+    /// (seed 11), 0.58 of it with Newton on the minors' recurrence and 0.57
+    /// with the pivots' it replaced.
     #[test]
     fn exact_sigma_matches_the_svd_on_random_matrices() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
