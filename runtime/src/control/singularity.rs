@@ -224,8 +224,8 @@ impl SingularityMonitor {
         if trace == 0.0 || !trace.is_finite() {
             return trace;
         }
-        let trace_lanes = Lanes::splat(trace);
-        self.gram.iter_mut().for_each(|g| *g = *g / trace_lanes);
+        let inv_trace = Lanes::splat(1.0 / trace);
+        self.gram.iter_mut().for_each(|g| *g = *g * inv_trace);
         trace
     }
 }
@@ -342,7 +342,9 @@ fn reflect(nb: impl Size, k: impl Size, j: usize, g: &mut [Block], v: &mut [Bloc
     let x0 = flat(v)[j + 1];
     let alpha = if x0 > 0.0 { -norm } else { norm };
     flat_mut(v)[j + 1] -= alpha;
-    let vv = block_dot(&v[first..], &v[first..]);
+    // |v|^2 = |x|^2 - 2 alpha x0 + alpha^2 = 2 norm (norm + |x0|), without
+    // a second dot product in the step's dependency chain.
+    let vv = 2.0 * norm * (norm + x0.abs());
     off2[j] = alpha * alpha;
     if vv == 0.0 {
         return;
@@ -450,8 +452,10 @@ mod tests {
     /// (near 1e-8). Over 3,000 random 12 x 12 matrices the error stayed
     /// below 0.9 of eps (sigma_max/sigma_min)^2 (and below 0.75 of it with
     /// the lower-triangle reduction this one replaced); over 3,000 others
-    /// (seed 11), 0.58 of it with Newton on the minors' recurrence and 0.57
-    /// with the pivots' it replaced.
+    /// (seed 11), 0.69 of it with |v|^2 of each reflection from its norm and
+    /// G scaled by the reciprocal of its trace, 0.58 with a second dot
+    /// product and a division per block, and 0.57 with Newton on the
+    /// pivots instead of the minors' recurrence.
     #[test]
     fn exact_sigma_matches_the_svd_on_random_matrices() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
