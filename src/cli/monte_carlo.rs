@@ -49,6 +49,9 @@ pub struct Args {
     #[arg(long, value_name = "i/N", value_parser = Shard::parse)]
     pub shard: Option<Shard>,
     /// Continue the study already in the output folder: keep its rows, run the missing ones.
+    /// Refused if the folder holds another study (another scenario, robot, seed, run count,
+    /// backend or columns) or was written by a spacearm whose runs draw other random numbers
+    /// (`random_streams` in its study.json).
     #[arg(long)]
     pub resume: bool,
     /// Wall-time limit of one run, s (overrides `study.limits.wall_s`); a run past it is a failed row with the reason "timeout".
