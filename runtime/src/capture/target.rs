@@ -103,7 +103,7 @@ impl TargetBody {
         })
     }
 
-    /// The mass properties as [`rates::target_rates`] reads them.
+    /// The mass properties as [`target_rates`](super::rates::target_rates) reads them.
     pub fn view(&self) -> Body<'_, f64> {
         Body {
             mass: &self.mass,

@@ -16,12 +16,12 @@
 //! the momentum's M eta rows come from lanes as well, so that M and the
 //! Jacobians are copied into a run only where its own code reads them.
 //! The robot's RK4 states (r0, the quaternion, q, eta, the impulse) are
-//! integrated on lanes too ([`LaneRobot`]): the stage points, the robot's
+//! integrated on lanes too (`study::lane_robot`): the stage points, the robot's
 //! rates and each step's update, a run's base pose and eta handed to it
 //! only at the stages that read them ([`Simulation::reads_base_point`]).
 //! At a stage where a run's capture world is the contact of its closed
 //! hands alone, the contact wrenches, their resultant and the target's
-//! rates run on lanes as well ([`LaneWorld`], [`crate::capture::rates`]),
+//! rates run on lanes as well (`study::lane_world`, [`crate::capture::rates`]),
 //! handed to each run ([`Simulation::supply_environment`]).
 //! Everything else of a run (the integration of the environment's states,
 //! the hands' closing, scheduled loads, the task of the controller, jets,

@@ -12,7 +12,10 @@
 //! Uniform numbers are the top 53 bits of one 64-bit output; normals are
 //! Box-Muller (truncation by rejection). Both are written out here rather
 //! than taken from a distributions crate, so that the draws stay the same
-//! across dependency versions.
+//! across dependency versions. (The sensor noise, a dozen normals per
+//! step, takes the faster ziggurat of `rand_distr` instead, with the
+//! crate's version pinned and its first draws checked value by value:
+//! [`crate::capture::sensor`].)
 
 use std::f64::consts::TAU;
 
