@@ -36,18 +36,28 @@ pub struct TargetPoint<T> {
     pub velocity: Vec3<T>,
     /// w_b, target axes, rad/s.
     pub angular_velocity_body: Vec3<T>,
+    /// R_t w_b: the handles' angular velocity, inertial, as
+    /// [`super::target::Handle::motion`] computes it.
+    pub angular_velocity: Vec3<T>,
+    /// quat w_b quat^-1: the target's angular velocity, inertial, as the
+    /// contact's velocity at the tip reads it.
+    pub spin: Vec3<T>,
 }
 
 impl<T: Real> TargetPoint<T> {
     /// The target of the 13 states `s` ([`target::STATES`]).
     pub fn read(s: &[T]) -> Self {
         let attitude = unit(&[s[3], s[4], s[5], s[6]]);
+        let rotation = unit_rotation(&attitude);
+        let angular_velocity_body = [s[10], s[11], s[12]];
         TargetPoint {
             position: [s[0], s[1], s[2]],
             attitude,
-            rotation: unit_rotation(&attitude),
+            rotation,
             velocity: [s[7], s[8], s[9]],
-            angular_velocity_body: [s[10], s[11], s[12]],
+            angular_velocity_body,
+            angular_velocity: rotate(&rotation, &angular_velocity_body),
+            spin: quaternion_rotate(&attitude, &angular_velocity_body),
         }
     }
 }
@@ -90,15 +100,13 @@ pub type Gains<T> = [T; 4];
 pub fn wrench<T: Real>(s: &TargetPoint<T>, hand: &ClosedHand<'_, T>, gains: &Gains<T>, tip: &Tip<'_, T>) -> [T; 6] {
     let rt = &s.rotation;
     let arm = rotate(rt, hand.handle_position);
-    let w = rotate(rt, &s.angular_velocity_body);
     let handle_rotation = product(rt, hand.handle_rotation);
     let offset = rotate(&handle_rotation, hand.latch_position);
     let grasp_position: Vec3<T> = std::array::from_fn(|i| (s.position[i] + arm[i]) + offset[i]);
     let grasp_rotation = product(&handle_rotation, hand.latch_rotation);
     let e_r = rotation_vector_of(&product(tip.rotation, &transposed(&grasp_rotation)));
-    let spin = quaternion_rotate(&s.attitude, &s.angular_velocity_body);
     let lever = std::array::from_fn(|i| tip.position[i] - s.position[i]);
-    let turn = cross(&spin, &lever);
+    let turn = cross(&s.spin, &lever);
     let [k_t, k_r, c_t, c_r] = *gains;
     let f = std::array::from_fn::<T, 3, _>(|i| {
         let e_p = tip.position[i] - grasp_position[i];
@@ -106,7 +114,7 @@ pub fn wrench<T: Real>(s: &TargetPoint<T>, hand: &ClosedHand<'_, T>, gains: &Gai
         -e_p * k_t - e_v * c_t
     });
     let n = std::array::from_fn::<T, 3, _>(|i| {
-        let e_w = tip.angular_velocity[i] - w[i];
+        let e_w = tip.angular_velocity[i] - s.angular_velocity[i];
         -e_r[i] * k_r - e_w * c_r
     });
     [f[0], f[1], f[2], n[0], n[1], n[2]]
