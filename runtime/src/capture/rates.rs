@@ -15,14 +15,16 @@
 
 use spacearm_core::spatial::{Mat3, Vec3};
 
-use super::target;
 use crate::control::reduction::Real;
 use crate::control::rotation::rotation_vector_of;
 use crate::sim::rates::{
     conjugate, cross, half_product, product, quaternion_rotate, rotate, transposed, unit, unit_rotation,
 };
 
-/// The target at a stage point, as [`target::TargetState::read`] reads it
+/// Number of a target's states: x (3), its quaternion (4), v (3), w_b (3).
+pub const STATES: usize = 13;
+
+/// The target at a stage point, as [`TargetState::read`](super::target::TargetState::read) reads it
 /// (its quaternion made unit), with R_t.
 #[derive(Debug, Clone, Copy)]
 pub struct TargetPoint<T> {
@@ -45,7 +47,7 @@ pub struct TargetPoint<T> {
 }
 
 impl<T: Real> TargetPoint<T> {
-    /// The target of the 13 states `s` ([`target::STATES`]).
+    /// The target of the [`STATES`] states `s`.
     pub fn read(s: &[T]) -> Self {
         let attitude = unit(&[s[3], s[4], s[5], s[6]]);
         let rotation = unit_rotation(&attitude);
@@ -195,7 +197,7 @@ pub fn target_rates<T: Real>(
         rates[7 + i] = force[i] / *body.mass;
     }
     rates[10..13].copy_from_slice(&w_dot);
-    debug_assert_eq!(rates.len(), target::STATES);
+    debug_assert_eq!(rates.len(), STATES);
 }
 
 #[cfg(test)]

@@ -40,8 +40,7 @@ use super::rates::Body;
 
 use crate::dynamics::momentum::Momentum;
 
-/// Number of target states.
-pub const STATES: usize = 13;
+pub use super::rates::STATES;
 
 /// Mass properties of the target.
 #[derive(Debug, Clone, Copy, PartialEq)]
